@@ -1005,12 +1005,9 @@ def dynamic_friction_terms(ctx: FrictionContext, time, force, lam, *, sampled: b
             smp = fs.sampling(ctx, t)
         except ValueError:  # a point that can carry load off the line of action: the direct path decides
             sampled = False
-    if sampled:
-        roll, q, seg = smp.roll, smp.fraction, smp.segment
-    else:
-        roll, q, seg = fs.interpolate(ctx, t)
-    if sampled:  # on the candidate points (q > 0) only; per-time sums as weighted bincounts
+    if sampled:  # on the candidate points (q > 0) only; per-time sums over them
         return _sampled_terms(ctx, smp, t, Fpos, lam)
+    roll, q, seg = fs.interpolate(ctx, t)
     p = q * Fpos[:, None, None]
     act = p > 0
     mu = np.zeros(p.shape)
@@ -1042,43 +1039,45 @@ def dynamic_friction_terms(ctx: FrictionContext, time, force, lam, *, sampled: b
 
 
 def _sampled_terms(ctx: FrictionContext, smp, t, Fpos, lam) -> FrictionTerms:
-    """The sampled path of :func:`dynamic_friction_terms`: the loads p = q F⁺ at the candidate
-    points of ``smp`` (q > 0; :func:`gearopt.friction_sampling.candidates`, in time order), μ where
-    p > 0, and the per-time sums Σp, Σμp, Σχμp, Σχμp s as weighted bincounts over the candidates
-    (the points with q = 0 add exact zeros to the direct path's sums):
-    Σ χμp s1 = Σ χμp s − λ Σ χμp, Σ χμp s2 = (T1T2 + λ) Σ χμp − Σ χμp s."""
+    """The sampled path of :func:`dynamic_friction_terms`: μ at the candidate points of ``smp``
+    (q > 0, in time order; :mod:`gearopt.friction_sampling`) where p = q F⁺ > 0, and the per-time
+    sums as contiguous sums over the candidates (the points with q = 0 add exact zeros to the
+    direct path's sums). F(t) cancels from the load-weighted means, Σ μ p / Σ p = Σ μ q / Σ q, so
+    the sums are of μ times the kept weights q, q χ, q χ s:
+    Σ χμp s1 / Σ p = (Σ μqχ s − λ Σ μqχ) / Σ q, Σ χμp s2 / Σ p = ((T1T2 + λ) Σ μqχ − Σ μqχ s) / Σ q.
+    Xu–Kahraman takes its load-independent factors from the sampling
+    (:func:`gearopt.friction_sampling.xu_kahraman_mu`); its range check, when one is left to do,
+    sees the Hertz pressures of the direct evaluation."""
     from gearopt import friction_sampling as fs
 
-    c = fs.candidates(smp)
-    M = t.size
-    F_c = Fpos[c.time_index]
-    p = c.fraction * F_c
+    F_c = Fpos[smp.time_index]
     act = F_c > 0  # q > 0 on the candidates
     all_act = bool(act.all())
-    ia = c.index if all_act else c.index[act]
-    mu = np.zeros(p.shape)
-    if ia.size:
-        pa = p if all_act else p[act]
-        w = pa / (c.segment if all_act else c.segment[act])
-        xk = fs.xu_kahraman_factors(ctx, smp) if ctx.law == "xu_kahraman" else None
-        if xk is not None:  # the law's state-independent powers kept with the sampling
-            v = fs.xu_kahraman_at(ctx, smp, xk, ia, w)
-        else:
-            bt = (Fpos * ctx.bt_per_force)[c.time_index if all_act else c.time_index[act]]
-            v = _point_mu(ctx.law, ctx.props, ctx.geom, smp.entraining_velocity[ia], smp.sliding_velocity[ia],
-                          smp.slide_to_roll[ia], smp.equivalent_radius[ia], w, ctx.sum_velocity_pitch,
-                          ctx.velocity_scale, bt)
-        if all_act:
-            mu = v
-        else:
-            mu[act] = v
-    mp = mu * p
-    cm = c.chi * mp
-    ti = c.time_index
-    ptot = np.bincount(ti, p, minlength=M)
-    s0, s1c, s2r = np.bincount(ti, mp, minlength=M), np.bincount(ti, cm, minlength=M), np.bincount(ti, cm * c.roll, minlength=M)
-    ok = ptot > 0
-    den = np.where(ok, ptot, 1.0)
+    ia = slice(None) if all_act else np.flatnonzero(act)  # the loaded candidates
+    n_loaded = F_c.size if all_act else ia.size
+    xk = fs.xu_kahraman_factors(ctx, smp) if ctx.law == "xu_kahraman" else None
+    if xk is not None:  # μ on every candidate, 0 where F = 0
+        if n_loaded and _ranges_to_check(xk.inside):
+            w = (smp.cand_fraction * F_c / smp.cand_segment)[ia]
+            r = smp.equivalent_radius[ia]
+            props = ctx.props
+            ph = hertz_pressure(w, r, props.youngs_modulus[0], props.poisson_ratio[0], props.youngs_modulus[1],
+                                props.poisson_ratio[1]) * 1e-9
+            _check_xu_ranges(ph, np.abs(smp.slide_to_roll[ia]), smp.entraining_velocity[ia] * ctx.velocity_scale,
+                             float(props.viscosity) * 1e3, r, float(props.roughness) * 1e6, w, skip=xk.inside)
+        mu = fs.xu_kahraman_mu(smp, xk, Fpos)
+    else:
+        mu = np.zeros(F_c.shape)
+        if n_loaded:
+            w = (smp.cand_fraction * F_c / smp.cand_segment)[ia]
+            bt = (Fpos * ctx.bt_per_force)[smp.time_index[ia]]
+            mu[ia] = _point_mu(ctx.law, ctx.props, ctx.geom, smp.entraining_velocity[ia], smp.sliding_velocity[ia],
+                               smp.slide_to_roll[ia], smp.equivalent_radius[ia], w, ctx.sum_velocity_pitch,
+                               ctx.velocity_scale, bt)
+    s0, s1c, s2r = smp.sums(mu)
+    q_sum = smp.fraction_sum
+    ok = (Fpos > 0) & (q_sum > 0)
+    den = np.where(ok, q_sum, 1.0)
     L = ctx.line_of_action_length
     return FrictionTerms(time=t.copy(), period=float(ctx.period), mu=np.where(ok, s0 / den, 0.0),
                          chi_mu=np.where(ok, s1c / den, 0.0), chi_mu_s1=np.where(ok, (s2r - lam * s1c) / den, 0.0),

@@ -6,15 +6,17 @@ state (F(t), λ(t)) of a periodic solution; the friction fixed-point loop
 iteration. Of that evaluation only the point loads p = q(t) F(t)⁺ and the arms s1 = s(t) − λ(t)
 depend on the state; the quasi-static load fractions q(t), the roll distances s(t) and segment
 lengths interpolated between the LTCA positions, and the sliding kinematics at every point
-that can carry load (q > 0: entraining and sliding velocity, slide-to-roll ratio, equivalent
-radius, χ) depend only on the context and the times. :func:`sampling` computes them once and
-keeps them on the (frozen) context for a few time grids, keyed by the exact time array; a new
-context (another design, ``ctx.with_speed``, ``dataclasses.replace``) starts empty.
+that can carry load (the candidates, q > 0: entraining and sliding velocity, slide-to-roll ratio,
+equivalent radius, χ) depend only on the context and the times. :func:`sampling` computes them
+once and keeps them on the (frozen) context for a few time grids, keyed by the exact time array;
+a new context (another design, ``ctx.with_speed``, ``dataclasses.replace``) starts empty.
 
-The interpolated distribution and the kinematics are the same element-wise operations as the
-direct evaluation on the same inputs; the terms equal ``dynamic_friction_terms(...,
-sampled=False)`` to rounding (its sums and the Xu–Kahraman product are regrouped; measured
-<= 5e-15 relative, tests/test_design_overhead.py).
+F(t) cancels from the load-weighted means (Σ μ p / Σ p = Σ μ q / Σ q at each time), so the sums
+are of μ times kept weights, and Xu–Kahraman splits into a per-time factor of F and a kept
+per-candidate factor (:class:`XuKahramanFactors`). The interpolated distribution and the
+kinematics are the same element-wise operations as the direct evaluation on the same inputs;
+the terms equal ``dynamic_friction_terms(..., sampled=False)`` to rounding (sums and the
+Xu–Kahraman product regrouped; measured <= 5e-15 relative, tests/test_design_overhead.py).
 """
 
 from __future__ import annotations
@@ -33,18 +35,56 @@ MAX_SAMPLES = 1 << 20
 
 @dataclass(frozen=True)
 class FrictionSampling:
-    """q, s, segment length (n_t, n_pairs, n_pts) at the times ``time`` (read-only arrays) and the
-    kinematics at every point with q > 0 (flat arrays over the same grid, 0 elsewhere; SI)."""
+    """The distribution at the times ``time`` and the kinematics at its candidate points (SI,
+    read-only arrays).
+
+    Attributes
+    ----------
+    time : (n_t,) [s].
+    fraction, roll, segment : (n_t, n_pairs, n_pts)
+        q [-], s [m] and the contact-line length a point stands for [m]
+        (:func:`interpolate`).
+    index, time_index : (n,)
+        The candidates (q > 0) in flat, time-major order: flat index into the grids, and the sample
+        each belongs to.
+    cand_fraction, cand_segment, cand_roll : (n,)
+        q, segment length and s at the candidates.
+    entraining_velocity, sliding_velocity, slide_to_roll, equivalent_radius, chi : (n,)
+        :func:`gearopt.friction.contact_kinematics` at the candidates.
+    starts, times :
+        The first candidate of each sample that has one (sorted), and those samples.
+    weights : (3, n)
+        q, q χ and q χ s at the candidates (the per-time sums, :meth:`sums`).
+    fraction_sum : (n_t,)
+        Σ q per sample.
+    """
 
     time: np.ndarray
     fraction: np.ndarray
     roll: np.ndarray
     segment: np.ndarray
+    index: np.ndarray
+    time_index: np.ndarray
+    cand_fraction: np.ndarray
+    cand_segment: np.ndarray
+    cand_roll: np.ndarray
     entraining_velocity: np.ndarray
     sliding_velocity: np.ndarray
     slide_to_roll: np.ndarray
     equivalent_radius: np.ndarray
     chi: np.ndarray
+    starts: np.ndarray
+    times: np.ndarray
+    weights: np.ndarray
+    fraction_sum: np.ndarray
+
+    def sums(self, mu: np.ndarray) -> np.ndarray:
+        """(3, n_t): Σ μ q, Σ μ q χ and Σ μ q χ s per sample (0 where a sample has no candidate),
+        for μ (n,) on the candidates (contiguous sums in time order)."""
+        out = np.zeros((3, self.time.size))
+        if mu.size:
+            out[:, self.times] = np.add.reduceat(self.weights * mu, self.starts, axis=1)
+        return out
 
 
 def interpolate(ctx, t: np.ndarray):
@@ -67,85 +107,87 @@ def _build(ctx, t: np.ndarray) -> FrictionSampling:
     from gearopt.friction import contact_kinematics
 
     roll, q, seg = interpolate(ctx, t)
-    cand = np.flatnonzero(q > 0)  # every point that carries load at some F(t) > 0
-    kin = contact_kinematics(roll.ravel()[cand], line_of_action_length=ctx.line_of_action_length,
+    qf = q.ravel()
+    idx = np.flatnonzero(qf > 0)  # every point that carries load at some F(t) > 0
+    n_t = t.size
+    ti = idx // (qf.size // max(n_t, 1)) if n_t else idx
+    qc, sc, segc = qf[idx], roll.ravel()[idx], seg.ravel()[idx]
+    kin = contact_kinematics(sc, line_of_action_length=ctx.line_of_action_length,
                              pitch_roll=ctx.pitch_roll, base_helix_angle=ctx.base_helix_angle,
                              input_speed=ctx.input_speed, output_speed=ctx.output_speed)
-    out = {}
-    for name, v in (("entraining_velocity", kin.entraining_velocity), ("sliding_velocity", kin.sliding_velocity),
-                    ("slide_to_roll", kin.slide_to_roll), ("equivalent_radius", kin.equivalent_radius),
-                    ("chi", kin.chi)):
-        a = np.zeros(q.size)
-        a[cand] = v
-        out[name] = a
-    s = FrictionSampling(time=t.copy(), fraction=q, roll=roll, segment=seg, **out)
-    for a in (s.time, s.fraction, s.roll, s.segment, *out.values()):
+    starts = np.flatnonzero(np.concatenate([[True], ti[1:] != ti[:-1]])) if idx.size else np.zeros(0, dtype=np.intp)
+    qchi = qc * kin.chi
+    s = FrictionSampling(
+        time=t.copy(), fraction=q, roll=roll, segment=seg, index=idx, time_index=ti, cand_fraction=qc,
+        cand_segment=segc, cand_roll=sc, entraining_velocity=kin.entraining_velocity,
+        sliding_velocity=kin.sliding_velocity, slide_to_roll=kin.slide_to_roll,
+        equivalent_radius=kin.equivalent_radius, chi=kin.chi, starts=starts, times=ti[starts],
+        weights=np.stack([qc, qchi, qchi * sc]), fraction_sum=np.bincount(ti, qc, minlength=n_t))
+    for a in vars(s).values():
         a.setflags(write=False)
     return s
 
 
 @dataclass(frozen=True)
 class XuKahramanFactors:
-    """The state-independent factors of :func:`gearopt.friction.xu_kahraman` at the candidate points
-    of a :class:`FrictionSampling` (flat, 0 off the candidates): μ = exp(b4 x + b5 e^(−x) + c0) ·
-    Ph^b2 · tail with x = xs · Ph (Ph in GPa), c0 = b1 + b9 e^S, xs = |SR| log10 η0 and
-    tail = |SR|^b3 Ve^b6 η0^b7 R^b8; ``inside``: the range-check names every candidate lies inside
-    (so no subset of them can leave the range)."""
+    """:func:`gearopt.friction.xu_kahraman` on the candidates of a :class:`FrictionSampling` with
+    the load split off. The line load there is w = q F(t) / ℓ, so the Hertz pressure is
+    Ph = √F(t) · g with g = √(q E′ / (2π R ℓ)) [GPa/√N], and
+
+        μ = exp(b4 x + b5 e^(−x) + c0) · F(t)^(b2/2) · tail_g,   x = xs_g √F(t),
+
+    c0 = b1 + b9 e^S, xs_g = |SR| log10(η0) g, tail_g = g^b2 |SR|^b3 Ve^b6 η0^b7 R^b8 (the same
+    formula regrouped: equal to rounding); ``inside``: the range-check names every candidate lies
+    inside (so no subset of them can leave the range)."""
 
     c0: float
-    xs: np.ndarray
-    tail: np.ndarray
+    xs_g: np.ndarray
+    tail_g: np.ndarray
     inside: tuple
 
 
 def xu_kahraman_factors(ctx, smp: FrictionSampling) -> XuKahramanFactors | None:
     """The :class:`XuKahramanFactors` of ``smp`` (kept on it), None when a candidate is outside the
-    law's domain (then the direct evaluation raises its error)."""
+    law's domain or has no positive radius and segment length (then the general evaluation
+    decides, with its errors)."""
     from gearopt.friction import XU_KAHRAMAN_COEFFICIENTS, XU_KAHRAMAN_RANGES
 
-    kept = smp.__dict__.get("_xu")
-    if kept is not None:
-        return kept
+    if "_xu" in smp.__dict__:
+        return smp.__dict__["_xu"]
     b1, b2, b3, b4, b5, b6, b7, b8, b9 = XU_KAHRAMAN_COEFFICIENTS
-    cand = smp.equivalent_radius > 0
-    sr = np.abs(smp.slide_to_roll[cand])
-    ve = smp.entraining_velocity[cand] * ctx.velocity_scale
-    r = smp.equivalent_radius[cand]
-    eta = float(ctx.props.viscosity) * 1e3
-    s_um = float(ctx.props.roughness) * 1e6
-    if not (eta > 0 and s_um >= 0 and np.all(ve > 0) and np.all(r > 0)):
-        return None
-    xs = np.zeros(cand.size)
-    tail = np.zeros(cand.size)
-    xs[cand] = sr * math.log10(eta)
-    tail[cand] = sr**b3 * ve**b6 * eta**b7 * r**b8
-    inside = tuple(name for name, v in (("slide_to_roll", sr), ("entraining_velocity_m_per_s", ve), ("radius_m", r),
-                                        ("viscosity_mPas", np.asarray(eta)), ("roughness_um", np.asarray(s_um)))
-                   if XU_KAHRAMAN_RANGES[name][0] <= float(np.min(v)) and float(np.max(v)) <= XU_KAHRAMAN_RANGES[name][1])
-    out = XuKahramanFactors(c0=b1 + b9 * math.exp(s_um), xs=xs, tail=tail, inside=inside)
-    for a in (out.xs, out.tail):
-        a.setflags(write=False)
+    props = ctx.props
+    sr = np.abs(smp.slide_to_roll)
+    ve = smp.entraining_velocity * ctx.velocity_scale
+    r = smp.equivalent_radius
+    eta = float(props.viscosity) * 1e3
+    s_um = float(props.roughness) * 1e6
+    out = None
+    if eta > 0 and s_um >= 0 and np.all(ve > 0) and np.all(r > 0) and np.all(smp.cand_segment > 0):
+        e_star = 2.0 / ((1 - props.poisson_ratio[0]**2) / props.youngs_modulus[0]
+                        + (1 - props.poisson_ratio[1]**2) / props.youngs_modulus[1])
+        g = np.sqrt(smp.cand_fraction / smp.cand_segment * e_star / (2 * math.pi * r)) * 1e-9
+        with np.errstate(divide="ignore"):  # |SR| = 0 at the pitch point: its power is 0 (b3 > 0)
+            tail = np.exp(b3 * np.log(sr) + b6 * np.log(ve) + b8 * np.log(r) + (b7 * math.log(eta) + b2 * np.log(g)))
+        inside = tuple(name for name, v in (("slide_to_roll", sr), ("entraining_velocity_m_per_s", ve), ("radius_m", r),
+                                            ("viscosity_mPas", np.asarray(eta)), ("roughness_um", np.asarray(s_um)))
+                       if v.size and XU_KAHRAMAN_RANGES[name][0] <= float(np.min(v))
+                       and float(np.max(v)) <= XU_KAHRAMAN_RANGES[name][1])
+        out = XuKahramanFactors(c0=b1 + b9 * math.exp(s_um), xs_g=sr * math.log10(eta) * g, tail_g=tail, inside=inside)
+        for a in (out.xs_g, out.tail_g):
+            a.setflags(write=False)
     object.__setattr__(smp, "_xu", out)
     return out
 
 
-def xu_kahraman_at(ctx, smp: FrictionSampling, xk: XuKahramanFactors, ia, line_load) -> np.ndarray:
-    """μ of :func:`gearopt.friction.xu_kahraman` at the candidate points ``ia`` (flat indices) with
-    line loads ``line_load`` [N/m], from the kept factors (the same formula, its F-independent
-    powers evaluated once: equal to the direct evaluation to rounding), with the same range check
-    (the names in ``xk.inside`` skipped: every candidate is inside them)."""
-    from gearopt import friction as fr
+def xu_kahraman_mu(smp: FrictionSampling, xk: XuKahramanFactors, force) -> np.ndarray:
+    """μ (n,) of Xu–Kahraman on every candidate at the sample forces ``force`` (n_t,) ≥ 0 [N]
+    (0 where F = 0, as the direct evaluation leaves the points without load)."""
+    from gearopt.friction import XU_KAHRAMAN_COEFFICIENTS
 
-    props = ctx.props
-    b2, b4, b5 = fr.XU_KAHRAMAN_COEFFICIENTS[1], fr.XU_KAHRAMAN_COEFFICIENTS[3], fr.XU_KAHRAMAN_COEFFICIENTS[4]
-    r = smp.equivalent_radius[ia]
-    ph = fr.hertz_pressure(line_load, r, props.youngs_modulus[0], props.poisson_ratio[0],
-                           props.youngs_modulus[1], props.poisson_ratio[1]) * 1e-9
-    if ph.size and fr._ranges_to_check(xk.inside):  # (its arguments gathered only when a range is left to check)
-        fr._check_xu_ranges(ph, np.abs(smp.slide_to_roll[ia]), smp.entraining_velocity[ia] * ctx.velocity_scale,
-                            float(props.viscosity) * 1e3, r, float(props.roughness) * 1e6, line_load, skip=xk.inside)
-    x = xk.xs[ia] * ph
-    return np.exp(b4 * x + b5 * np.exp(-x) + xk.c0) * ph**b2 * xk.tail[ia]
+    b2, b4, b5 = XU_KAHRAMAN_COEFFICIENTS[1], XU_KAHRAMAN_COEFFICIENTS[3], XU_KAHRAMAN_COEFFICIENTS[4]
+    ti = smp.time_index
+    x = xk.xs_g * np.sqrt(force)[ti]
+    return np.exp(b4 * x + b5 * np.exp(-x) + xk.c0) * (force ** (0.5 * b2))[ti] * xk.tail_g
 
 
 def sampling(ctx, t) -> FrictionSampling:
@@ -167,33 +209,3 @@ def sampling(ctx, t) -> FrictionSampling:
     kept.append(s)
     del kept[:-MAX_GRIDS]
     return s
-
-
-@dataclass(frozen=True)
-class Candidates:
-    """The points of a :class:`FrictionSampling` with q > 0 in flat (time-major) order: their flat
-    ``index`` into the sampling's arrays, ``time_index`` (the sample each belongs to) and q,
-    segment length, roll distance s and χ there (read-only)."""
-
-    index: np.ndarray
-    time_index: np.ndarray
-    fraction: np.ndarray
-    segment: np.ndarray
-    roll: np.ndarray
-    chi: np.ndarray
-
-
-def candidates(smp: FrictionSampling) -> Candidates:
-    """The :class:`Candidates` of ``smp`` (built once, kept on it)."""
-    kept = smp.__dict__.get("_candidates")
-    if kept is not None:
-        return kept
-    q = smp.fraction.ravel()
-    idx = np.flatnonzero(q > 0)
-    per_t = q.size // max(smp.fraction.shape[0], 1)
-    out = Candidates(index=idx, time_index=idx // per_t, fraction=q[idx], segment=smp.segment.ravel()[idx],
-                     roll=smp.roll.ravel()[idx], chi=smp.chi[idx])
-    for a in (out.index, out.time_index, out.fraction, out.segment, out.roll, out.chi):
-        a.setflags(write=False)
-    object.__setattr__(smp, "_candidates", out)
-    return out

@@ -41,10 +41,10 @@ def _arrays(ft):
 
 
 def _same(a, b, law):
-    """To rounding, term by term (the sampled path sums per time over the candidate points as
-    weighted bincounts, and for
-    Xu–Kahraman evaluates the state-independent powers once; both regroup sums and products):
-    1e-13 of each term's largest magnitude (measured: <= 5e-15)."""
+    """To rounding, term by term (the sampled path sums μ q per time over the candidate points,
+    F(t) cancelled from the load-weighted means, and for Xu–Kahraman splits the formula into a
+    factor of F(t) per time and kept per-point powers; both regroup sums and products): 1e-13 of
+    each term's largest magnitude (measured: <= 5e-15)."""
     scale = np.abs(b).max(axis=1, keepdims=True)
     return np.all(np.abs(a - b) <= 1e-13 * np.where(scale > 0, scale, 1.0))
 
