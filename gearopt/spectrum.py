@@ -121,18 +121,42 @@ def evaluate_series(terms, t) -> list:
     t = np.asarray(t, dtype=float)
     trig: dict = {}
     out = []
+    tkey = t.tobytes() if t.size <= _TRIG_MAX_TIMES else None
     for fs, derivative in terms:
         d = int(derivative)
         if d < 0:
             raise ValueError("derivative must be >= 0")
         key = (float(fs.period), fs.n_harmonics, d)
         if key not in trig:
-            trig[key] = fs._trig(t, d)
+            trig[key] = _kept_trig(fs, t, d, key, tkey)
         c, s, w = trig[key]
         scale = w**d
         v = c @ (fs.cos * scale) + s @ (fs.sin * scale)
         out.append(v + fs.mean if d == 0 else v)
     return out
+
+
+_TRIG_KEPT: dict = {}  # (period, n_harmonics, derivative, times) -> FourierSeries._trig, read-only
+_TRIG_MAX_TIMES = 4096
+_TRIG_MAX = 8
+
+
+def _kept_trig(fs, t, d, key, tkey):
+    """``fs._trig(t, d)``, kept for a few exact (period, harmonic count, derivative, times): every
+    design of a study evaluates its k(t), e(t) at the same times over the same period (the
+    collocation points, the friction samples), and the matrices depend on nothing else."""
+    if tkey is None:
+        return fs._trig(t, d)
+    full = key + (t.shape, tkey)
+    hit = _TRIG_KEPT.get(full)
+    if hit is None:
+        hit = fs._trig(t, d)
+        for a in hit:
+            a.setflags(write=False)
+        if len(_TRIG_KEPT) >= _TRIG_MAX:
+            _TRIG_KEPT.pop(next(iter(_TRIG_KEPT)))
+        _TRIG_KEPT[full] = hit
+    return hit
 
 
 def harmonic_amplitudes(samples, orders) -> np.ndarray:

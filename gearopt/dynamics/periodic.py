@@ -732,10 +732,34 @@ def harmonic_guess(rhs: Callable, x0, p, period: float, u_fun: Callable, eps: fl
 
     def fun(tt):  # base + 2 Re(Σ X_n e^{i n ω t}), in real arithmetic
         tt = np.atleast_1d(np.asarray(tt, dtype=float))
-        th = wn[:, None] * tt[None, :]
-        return base[:, None] + 2.0 * (Xr @ np.cos(th) - Xi @ np.sin(th))
+        c, s = _harmonic_trig(float(period), n_h, wn, tt)
+        return base[:, None] + 2.0 * (Xr @ c - Xi @ s)
 
     return fun
+
+
+_TRIG: dict = {}  # (period, n_h, times) -> (cos, sin) of the harmonic guess (_harmonic_trig)
+_TRIG_MAX = 8
+
+
+def _harmonic_trig(period: float, n_h: int, wn: np.ndarray, tt: np.ndarray):
+    """cos and sin (n_h, n) of the phases n ω t (``wn`` = n ω, n = 1..n_h, ω = 2π/``period``) at the
+    times ``tt``: the harmonic guess is evaluated at the nodes of the same grid over the same
+    period for every design of a study (a few are kept, read-only, keyed by the exact period and
+    times; the same numbers as computing them afresh)."""
+    key = (period, n_h, tt.tobytes()) if tt.size <= 4096 else None
+    hit = _TRIG.get(key) if key is not None else None
+    if hit is not None:
+        return hit
+    th = wn[:, None] * tt[None, :]
+    out = (np.cos(th), np.sin(th))
+    if key is not None:
+        for a in out:
+            a.setflags(write=False)
+        if len(_TRIG) >= _TRIG_MAX:
+            _TRIG.pop(next(iter(_TRIG)))
+        _TRIG[key] = out
+    return out
 
 
 def _harmonic_solve(A, s, G):
