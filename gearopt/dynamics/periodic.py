@@ -478,13 +478,11 @@ def _interval_maps(A, C, D, h):
         A21, A22 = A[:, :, hh:, :hh], A[:, :, hh:, hh:]  # (N, d, hh, hh)
         Ih = np.eye(hh)
         B = C @ C[1:, :]  # (d+1, d): B[s, j] = Σ_r C[s, r] C[r+1, j]
-        K = np.zeros((N, d, hh, d, hh))  # K[k, j, :, s, :]
-        for j in range(d):
-            for s in range(d):
-                blk = B[s + 1, j] * Ih - h * C[s + 1, j] * A22[:, j]
-                if s == j:
-                    blk = blk - h * h * A21[:, j]
-                K[:, j, :, s, :] = blk
+        # K[k, j, :, s, :] = B[s+1, j] I − h C[s+1, j] A22_kj − δ_sj h² A21_kj, all blocks at once
+        K = (B[1:, :].T[:, None, :, None] * Ih[None, :, None, :])[None] - (
+            (h * C[1:, :].T)[None, :, None, :, None] * A22[:, :, :, None, :])
+        jj = np.arange(d)
+        K[:, jj, :, jj, :] -= (h * h * A21).transpose(1, 0, 2, 3)
         # unknowns ΔQ_s = Q_s − Q_0 (Q_0 = [I, 0]): Σ_s C[s,j] = 0 and Σ_s B[s,j] = 0 turn the
         # right-hand side into h (h A21_j Q_0 − C[0,j] V_0), and V_r = (1/h) Σ_s C[s,r] ΔQ_s has
         # no cancellation (Q_s = Q_0 + O(h))
@@ -646,11 +644,7 @@ class PeriodicSolution:
         """(n_x, len(t)) state at times t [s] (any; wrapped into one period), from the collocation
         polynomials."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        N = self.grid.n_intervals
-        ph = np.mod(t / self.period, 1.0) * N
-        k = np.minimum(np.floor(ph).astype(int), N - 1)
-        s = ph - k
-        L = self.grid.lagrange_basis(s)  # (n, d+1)
+        k, L = _state_basis(self.grid, self.period, t)
         return np.einsum("xnr,nr->xn", self.nodes[:, k, :], L)
 
     def uniform(self, n_samples: int) -> tuple[np.ndarray, np.ndarray]:
@@ -663,6 +657,32 @@ class PeriodicSolution:
         df = pd.DataFrame(x.T, columns=[f"x{i}" for i in range(x.shape[0])])
         df.insert(0, "time_s", t)
         return df
+
+
+_BASIS: dict = {}  # (grid, period, times) -> (interval index, Lagrange basis), read-only
+_BASIS_MAX = 8
+
+
+def _state_basis(grid: CollocationGrid, period: float, t: np.ndarray):
+    """(interval k (n,), Lagrange basis (n, d+1)) of the times ``t`` [s] on ``grid`` over ``period``:
+    the friction loop and the response sample every solution of a study at the same times over
+    the same period, so a few are kept, keyed by the exact grid, period and times (the same
+    numbers as computing them afresh)."""
+    key = (grid.n_intervals, grid.degree, grid.scheme, float(period), t.shape, t.tobytes()) if t.size <= 4096 else None
+    hit = _BASIS.get(key) if key is not None else None
+    if hit is not None:
+        return hit
+    N = grid.n_intervals
+    ph = np.mod(t / period, 1.0) * N
+    k = np.minimum(np.floor(ph).astype(int), N - 1)
+    L = grid.lagrange_basis(ph - k)  # (n, d+1)
+    if key is not None:
+        for a in (k, L):
+            a.setflags(write=False)
+        if len(_BASIS) >= _BASIS_MAX:
+            _BASIS.pop(next(iter(_BASIS)))
+        _BASIS[key] = (k, L)
+    return k, L
 
 
 def guess_from_function(grid: CollocationGrid, period: float, fun: Callable) -> np.ndarray:
@@ -711,20 +731,20 @@ def harmonic_guess(rhs: Callable, x0, p, period: float, u_fun: Callable, eps: fl
     G = numpy_call(fmap, np.repeat(x0[:, None], n_samples, 1), Us, np.repeat(p[:, None], n_samples, 1))[0]
     Gh = np.fft.rfft(G, axis=1) / n_samples
     w = 2 * np.pi / period
-    Xh = np.zeros_like(Gh)
+    n_h = (n_samples - 1) // 2  # the harmonics the guess uses
+    Xh = np.zeros((Gh.shape[0], n_h + 1), dtype=Gh.dtype)
     Xh[:, 0] = np.linalg.lstsq(-A, Gh[:, 0], rcond=None)[0]
-    n = np.arange(1, Gh.shape[1])
+    n = np.arange(1, n_h + 1)
     if n.size:  # all harmonics in one batched solve: (i n ω I − A) X_n = G_n
         try:
-            Xh[:, 1:] = _harmonic_solve(A, 1j * n * w, Gh[:, 1:])
+            Xh[:, 1:] = _harmonic_solve(A, 1j * n * w, Gh[:, 1:n_h + 1])
         except np.linalg.LinAlgError as exc:  # an undamped mode exactly at a harmonic
             Mn = 1j * (n * w)[:, None, None] * np.eye(n_x)[None] - A[None]
             bad = [int(k) for k in n if np.linalg.cond(Mn[k - 1]) > 1 / np.finfo(float).eps]
             raise SolverError("numpy linalg", "the linearised harmonic guess", "singular",
                               f"i n ω I − A singular at harmonic n = {bad[0] if bad else '?'} ({exc}); "
                               "give a guess") from exc
-    n_h = (n_samples - 1) // 2
-    Xn = Xh[:, 1:n_h + 1]
+    Xn = Xh[:, 1:]
     wn = np.arange(1, n_h + 1) * w
     base = x0 + Xh[:, 0].real
 
