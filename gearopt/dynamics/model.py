@@ -118,10 +118,24 @@ _TRANSLATIONS = (X1, Y1, Z1, X2, Y2, Z2)
 
 # ---------------------------------------------------------------------------------------------
 # backend: the same code for numpy and CasADi
-def _is_casadi(*args) -> bool:
-    import casadi as ca
+_CASADI_TYPES: tuple = ()  # (SX, MX, DM), set on first use (CasADi imported lazily)
 
-    return any(isinstance(a, (ca.SX, ca.MX, ca.DM)) for a in args)
+
+def _casadi_types() -> tuple:
+    global _CASADI_TYPES
+    if not _CASADI_TYPES:
+        import casadi as ca
+
+        _CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
+    return _CASADI_TYPES
+
+
+def _is_casadi(*args) -> bool:
+    types = _CASADI_TYPES or _casadi_types()
+    for a in args:
+        if isinstance(a, types):
+            return True
+    return False
 
 
 class _Numpy:
@@ -296,9 +310,7 @@ def _mesh_terms(B, x, u, p, eps):
 
 
 def _is_symbolic(v) -> bool:
-    import casadi as ca
-
-    return isinstance(v, (ca.SX, ca.MX))
+    return isinstance(v, (_CASADI_TYPES or _casadi_types())[:2])
 
 
 def mesh_force(x, u, p, eps=None):
@@ -365,6 +377,8 @@ def rhs(x, u, p, eps=None):
 def _slope(u):
     """Slope of max(u, 0): 1 for u > 0, 0 for u < 0 and ½ at the kink (the central difference
     there, so that max(u, 0) − max(−u, 0) = u has slope 1 everywhere)."""
+    if np.ndim(u) == 0:  # the static Jacobian's scalars (the same values, without two np.where)
+        return 1.0 if u > 0 else 0.0 if u < 0 else 0.5
     return np.where(u > 0, 1.0, np.where(u < 0, 0.0, 0.5))
 
 
