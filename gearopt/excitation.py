@@ -94,6 +94,11 @@ class FrictionTerms:
     def __call__(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(χμ, χμ s1, χμ s2) at times ``t`` by periodic linear interpolation."""
         t = np.asarray(t, dtype=float)
+        if t.shape == self.time.shape and np.array_equal(t, self.time) and (
+                t.size == 0 or 0.0 <= t.min() and t.max() < self.period):
+            # at the sample times themselves (the friction loop asks there): the interpolation's
+            # own values, slope · 0 + v_j = v_j, without interpolating
+            return self.chi_mu.copy(), self.chi_mu_s1.copy(), self.chi_mu_s2.copy()
         tp = np.mod(t, self.period)
         xp = np.append(self.time, self.period)
 

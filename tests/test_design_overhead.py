@@ -337,3 +337,25 @@ def test_spd_tridiagonal_inverse_equals_the_dense_inverse():
         assert np.allclose(got, ref, rtol=0, atol=1e-13 * np.abs(ref).max())
     with pytest.raises(np.linalg.LinAlgError):
         spd_tridiagonal_inverse(np.array([1.0, 1.0]), np.array([-2.0]))
+
+
+def test_friction_terms_at_their_own_sample_times_equal_the_interpolation(seed_dist):
+    """FrictionTerms(t) at exactly its sample times returns the samples (np.interp's value there,
+    slope · 0 + v_j); elsewhere it interpolates periodically. Both against np.interp called here."""
+    inp, g, op, dist = seed_dist
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fr.FrictionRangeWarning)
+        ctx = fr.friction_context(inp, g, op, dist)
+        t, F, lam = _state(ctx, op.normal_load)
+        ft = fr.dynamic_friction_terms(ctx, t, F, lam)
+    xp = np.append(ft.time, ft.period)
+
+    def ref(tt):
+        return [np.interp(np.mod(tt, ft.period), xp, np.append(v, v[0])) for v in (ft.chi_mu, ft.chi_mu_s1, ft.chi_mu_s2)]
+
+    for tt in (t.copy(), t + 0.3 * ctx.dt, t[::3], t + ft.period):
+        got = ft(tt)
+        assert all(np.array_equal(a, b) for a, b in zip(got, ref(tt)))
+    before = ft.chi_mu.copy()
+    ft(t)[0][:] += 1.0  # a copy: the terms are not changed through the result
+    assert np.array_equal(ft.chi_mu, before)

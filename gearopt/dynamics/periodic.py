@@ -126,14 +126,24 @@ class CollocationGrid:
 
     @property
     def node_phase(self) -> np.ndarray:
-        """(N, d+1) phase t/T of every node (interval starts in column 0)."""
-        k = np.arange(self.n_intervals)[:, None]
-        return (k + self.tau[None, :]) / self.n_intervals
+        """(N, d+1) phase t/T of every node (interval starts in column 0; read-only, kept)."""
+        v = self.__dict__.get("_node_phase")
+        if v is None:
+            k = np.arange(self.n_intervals)[:, None]
+            v = (k + self.tau[None, :]) / self.n_intervals
+            v.setflags(write=False)
+            object.__setattr__(self, "_node_phase", v)
+        return v
 
     @property
     def collocation_phase(self) -> np.ndarray:
-        """(N·d,) phase t/T of the collocation points, interval by interval."""
-        return self.node_phase[:, 1:].ravel()
+        """(N·d,) phase t/T of the collocation points, interval by interval (read-only, kept)."""
+        v = self.__dict__.get("_collocation_phase")
+        if v is None:
+            v = self.node_phase[:, 1:].ravel()
+            v.setflags(write=False)
+            object.__setattr__(self, "_collocation_phase", v)
+        return v
 
     def lagrange_basis(self, s) -> np.ndarray:
         """Values (len(s), d+1) of the interval's Lagrange basis at local coordinates s ∈ [0, 1]."""
