@@ -147,6 +147,10 @@ def test_natural_frequencies_equal_the_modal_analysis(seed_dist):
         f = linear.natural_frequencies(model, linear=lin)
         ref = linear.modes(model, linear=lin).frequencies
         assert f.shape == ref.shape and np.allclose(f, ref, rtol=1e-12, atol=0)
+        # without a linear system the guards difference the displacement columns only: the same K
+        M, K = linear._mass_stiffness(model, friction)
+        assert np.array_equal(K, lin.K) and np.array_equal(M, lin.M)
+        assert np.array_equal(linear.natural_frequencies(model, friction), f)
 
 
 @pytest.mark.parametrize("speed_factor", (1.0, 0.02))

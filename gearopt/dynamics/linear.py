@@ -52,11 +52,9 @@ class LinearSystem:
     u_ref: np.ndarray = field(repr=False)
 
 
-def linearise(model, friction=None, *, x_ref=None) -> LinearSystem:
-    """The linear system of ``model`` about ``x_ref`` (default its static deflection at the mean
-    stiffness), with u at the mean excitation (k̄, ē, ė = 0, mean friction terms or none)."""
-    from gearopt.dynamics.integrate import _state_scale
-
+def _reference(model, friction, x_ref):
+    """(p, x0, u0): the parameters, the reference state (default the static deflection at the
+    mean stiffness) and the mean excitation (k̄, ē, ė = 0, mean friction terms or none)."""
     p = model.params()
     x0 = model.static_state(friction=friction) if x_ref is None else np.asarray(x_ref, dtype=float)
     u0 = np.zeros(dm.N_U)
@@ -67,10 +65,28 @@ def linearise(model, friction=None, *, x_ref=None) -> LinearSystem:
         u0[dm.U_CHI_MU] = np.mean(friction.chi_mu)
         u0[dm.U_CHI_MU_S1] = np.mean(friction.chi_mu_s1)
         u0[dm.U_CHI_MU_S2] = np.mean(friction.chi_mu_s2)
-    hx = 1e-6 * _state_scale(model)
-    X = np.concatenate([x0[:, None] + np.diag(hx), x0[:, None] - np.diag(hx)], axis=1)
-    F = dm.rhs(X, np.repeat(u0[:, None], 2 * dm.N_X, axis=1), p)
-    A = (F[:, :dm.N_X] - F[:, dm.N_X:]) / (2 * hx)
+    return p, x0, u0
+
+
+def _state_columns(model, x0, u0, p, n_cols: int) -> np.ndarray:
+    """The first ``n_cols`` columns of A = ∂ẋ/∂x (16, n_cols) by central differences, step
+    1e-6 of each state's scale (every column from its own two evaluations of the rhs, so any
+    subset of columns is the same numbers)."""
+    from gearopt.dynamics.integrate import _state_scale
+
+    hx = (1e-6 * _state_scale(model))[:n_cols]
+    D = np.zeros((dm.N_X, n_cols))
+    D[np.arange(n_cols), np.arange(n_cols)] = hx
+    X = np.concatenate([x0[:, None] + D, x0[:, None] - D], axis=1)
+    F = dm.rhs(X, np.repeat(u0[:, None], 2 * n_cols, axis=1), p)
+    return (F[:, :n_cols] - F[:, n_cols:]) / (2 * hx)
+
+
+def linearise(model, friction=None, *, x_ref=None) -> LinearSystem:
+    """The linear system of ``model`` about ``x_ref`` (default its static deflection at the mean
+    stiffness), with u at the mean excitation (k̄, ē, ė = 0, mean friction terms or none)."""
+    p, x0, u0 = _reference(model, friction, x_ref)
+    A = _state_columns(model, x0, u0, p, dm.N_X)
     d0 = model.static_load / model.mean_stiffness
     hu = np.array([1e-6 * u0[dm.U_K], 1e-6 * d0, 1e-6 * d0 * 2 * math.pi * model.mesh_frequency, 1e-6, 1e-8, 1e-8])
     U = np.concatenate([u0[:, None] + np.diag(hu), u0[:, None] - np.diag(hu)], axis=1)
@@ -81,6 +97,15 @@ def linearise(model, friction=None, *, x_ref=None) -> LinearSystem:
     C = -Mm @ A[8:, 8:]
     G = Mm @ B[8:, :]
     return LinearSystem(M=Mm, C=C, K=K, G=G, A=A, B=B, x_ref=x0, u_ref=u0)
+
+
+def _mass_stiffness(model, friction=None):
+    """(M, K) of :func:`linearise` alone: the displacement columns of A only (the same numbers;
+    the guards' natural frequencies need nothing else)."""
+    p, x0, u0 = _reference(model, friction, None)
+    A = _state_columns(model, x0, u0, p, dm.N_DOF)
+    Mm = np.diag(model.masses)
+    return Mm, -Mm @ A[8:, :8]
 
 
 @dataclass(frozen=True)
@@ -135,10 +160,9 @@ class ModalAnalysis:
         return float(sel[0])
 
 
-def _undamped_eigen(lin: LinearSystem, vectors: bool = True):
+def _undamped_eigen(Mm: np.ndarray, K: np.ndarray, vectors: bool = True):
     """ω² ascending (and the mass-normalised shapes if ``vectors``) of K φ = ω² M φ, with the mask
     of the rigid-body modes (ω² below 1e-9 of the largest); InputError on an unstable model."""
-    Mm, K = lin.M, lin.K
     kscale = np.max(np.abs(K))
     sym = np.allclose(K, K.T, rtol=0, atol=1e-9 * kscale)
     m = np.diag(Mm)
@@ -162,7 +186,8 @@ def natural_frequencies(model, friction=None, *, linear: LinearSystem | None = N
     """The undamped natural frequencies of the elastic modes [Hz], ascending: the ``frequencies``
     of :func:`modes` from the eigenvalues alone (no mode shapes, labels or damped eigenvalues;
     the guards need only the highest)."""
-    w2, _phi, rigid = _undamped_eigen(linear or linearise(model, friction), vectors=False)
+    Mm, K = (linear.M, linear.K) if linear is not None else _mass_stiffness(model, friction)
+    w2, _phi, rigid = _undamped_eigen(Mm, K, vectors=False)
     return np.sqrt(w2[~rigid]) / (2 * math.pi)
 
 
@@ -170,7 +195,7 @@ def modes(model, friction=None, *, linear: LinearSystem | None = None) -> ModalA
     """Modal analysis of the linearised model (module docstring)."""
     lin = linear or linearise(model, friction)
     Mm = lin.M
-    w2, phi, rigid = _undamped_eigen(lin)
+    w2, phi, rigid = _undamped_eigen(lin.M, lin.K)
     el = ~rigid
     freq = np.sqrt(w2[el]) / (2 * math.pi)
     shapes = phi[:, el]
