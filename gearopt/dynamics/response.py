@@ -71,7 +71,8 @@ class DynamicResponse:
         if x.shape != (dm.N_X, t.size) or t.size < 8:
             raise InputError("state", x.shape, f"an array ({dm.N_X}, n) with n = len(time) >= 8")
         dt = np.diff(t)
-        if not np.allclose(dt, T / t.size, rtol=1e-6, atol=1e-12 * T):
+        step = T / t.size  # np.allclose(dt, step, rtol=1e-6, atol=1e-12 T), as one scalar test (NaN fails)
+        if not float(np.max(np.abs(dt - step))) <= 1e-12 * T + 1e-6 * abs(step):
             raise InputError("time", f"{t.size} samples", "uniform samples over one period, endpoint excluded",
                              unit="s")
         if not np.all(np.isfinite(x)):
@@ -82,11 +83,12 @@ class DynamicResponse:
         acc = dx[8:]
         edd = model.excitation.transmission_error(t, derivative=2)
         lam_dd = acc[dm.Y1] + p[dm.P_RB1] * acc[dm.TH1] - acc[dm.Y2] - p[dm.P_RB2] * acc[dm.TH2]
+        force, defl, _ = dm._mesh_terms(dm._Numpy, x, uu, p, None)  # mesh_force and mesh_deflection at once
         return cls(
             time=t, period=float(T), state=x, acceleration=acc, excitation=uu,
             dte=np.asarray(dm.relative_displacement(x, p)),
-            mesh_deflection=np.asarray(dm.mesh_deflection(x, uu, p)),
-            mesh_force=np.asarray(dm.mesh_force(x, uu, p)),
+            mesh_deflection=np.asarray(defl),
+            mesh_force=np.asarray(force),
             relative_acceleration=lam_dd - edd, static_load=float(model.static_load),
             mesh_frequency=float(model.mesh_frequency), half_backlash=float(p[dm.P_BHALF]),
             method=method, info=dict(info or {}),
