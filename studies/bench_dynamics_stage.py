@@ -1,14 +1,22 @@
 """The dynamics stage of a warm study design against the CasADi rootfinder time it wraps.
 
-    .venv/bin/python studies/bench_dynamics_stage.py [--repeat 5]
+    .venv/bin/python studies/bench_dynamics_stage.py [--repeat 5] [--parts]
 
 The seed pair at the seed study's resolution (LTCA 24 positions x 20 points; collocation N = 24,
 d = 3; the friction fixed-point loop on, as ``gearopt.study.evaluate``'s dynamics stage runs it).
-"Warm": the collocation graph is built (a first design ran in this process). Per design it prints
-the stage's wall time, the time spent inside the rootfinder calls, the harmonic guess, the Floquet
-multipliers and the static state, and the ratio stage / rootfinder (target <= 2). All times are
-CPU times of this process (``time.process_time``, one BLAS thread), which the other processes of a
-shared, loaded machine disturb less than wall times; the ratio is measured within one run.
+"Warm": the collocation graph is built (a first design ran in this process, and two more before
+the timed ones). Per design it prints the stage's CPU time, the time spent inside the rootfinder
+calls (``PeriodicProblem._run``, the only function wrapped in this part) and their ratio (target
+<= 2), then the median stage and rootfinder times and the spread of the ratio.
+
+``--parts``: the same stages again with the functions of :data:`PARTS` wrapped as well, each
+part's exclusive CPU time (a part called inside another is subtracted from it, so the parts and
+"rest" add up to the stage), medians over the stages; the wrappers add a few per cent, which is
+why the ratio is read from the first part.
+
+All times are CPU times of this process (``time.process_time``, one BLAS thread), which the other
+processes of a shared, loaded machine disturb less than wall times; the ratio is measured within
+one run.
 """
 
 from __future__ import annotations
