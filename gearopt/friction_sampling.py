@@ -41,14 +41,14 @@ class FrictionSampling:
     Attributes
     ----------
     time : (n_t,) [s].
-    fraction, roll, segment : (n_t, n_pairs, n_pts)
-        q [-], s [m] and the contact-line length a point stands for [m]
-        (:func:`interpolate`).
+    fraction : (n_t, n_pairs, n_pts)
+        q [-] (:func:`interpolate`).
     index, time_index : (n,)
         The candidates (q > 0) in flat, time-major order: flat index into the grids, and the sample
         each belongs to.
     cand_fraction, cand_segment, cand_roll : (n,)
-        q, segment length and s at the candidates.
+        q, the contact-line length the point stands for [m] and s [m] at the candidates (the values
+        :func:`interpolate` gives there).
     entraining_velocity, sliding_velocity, slide_to_roll, equivalent_radius, chi : (n,)
         :func:`gearopt.friction.contact_kinematics` at the candidates.
     starts, times :
@@ -61,8 +61,6 @@ class FrictionSampling:
 
     time: np.ndarray
     fraction: np.ndarray
-    roll: np.ndarray
-    segment: np.ndarray
     index: np.ndarray
     time_index: np.ndarray
     cand_fraction: np.ndarray
@@ -106,19 +104,34 @@ def interpolate(ctx, t: np.ndarray):
 def _build(ctx, t: np.ndarray) -> FrictionSampling:
     from gearopt.friction import contact_kinematics
 
-    roll, q, seg = interpolate(ctx, t)
+    # interpolate()'s operations: q on the whole grid, s and the segment length at the candidates only
+    x = np.mod(t, ctx.period) / ctx.dt
+    n_pos = ctx.roll.shape[0]
+    i = np.clip(np.floor(x).astype(int), 0, n_pos - 1)
+    f = x - i
+    fq = f[:, None, None]
+    q = (1 - fq) * ctx.fraction[i] + fq * ctx.next_fraction[i]
     qf = q.ravel()
     idx = np.flatnonzero(qf > 0)  # every point that carries load at some F(t) > 0
     n_t = t.size
-    ti = idx // (qf.size // max(n_t, 1)) if n_t else idx
-    qc, sc, segc = qf[idx], roll.ravel()[idx], seg.ravel()[idx]
+    per_t = qf.size // max(n_t, 1)
+    ti = idx // per_t if n_t else idx
+    src = i[ti] * per_t + (idx - ti * per_t)  # flat index of each candidate's point at its position i
+    fc = f[ti]
+    qc = qf[idx]
+
+    def at_candidates(a, a_next):
+        return (1 - fc) * a.ravel().take(src) + fc * a_next.ravel().take(src)
+
+    sc = at_candidates(ctx.roll, ctx.next_roll)
+    segc = at_candidates(ctx.segment_length, ctx.next_segment_length)
     kin = contact_kinematics(sc, line_of_action_length=ctx.line_of_action_length,
                              pitch_roll=ctx.pitch_roll, base_helix_angle=ctx.base_helix_angle,
                              input_speed=ctx.input_speed, output_speed=ctx.output_speed)
     starts = np.flatnonzero(np.concatenate([[True], ti[1:] != ti[:-1]])) if idx.size else np.zeros(0, dtype=np.intp)
     qchi = qc * kin.chi
     s = FrictionSampling(
-        time=t.copy(), fraction=q, roll=roll, segment=seg, index=idx, time_index=ti, cand_fraction=qc,
+        time=t.copy(), fraction=q, index=idx, time_index=ti, cand_fraction=qc,
         cand_segment=segc, cand_roll=sc, entraining_velocity=kin.entraining_velocity,
         sliding_velocity=kin.sliding_velocity, slide_to_roll=kin.slide_to_roll,
         equivalent_radius=kin.equivalent_radius, chi=kin.chi, starts=starts, times=ti[starts],
@@ -187,7 +200,15 @@ def xu_kahraman_mu(smp: FrictionSampling, xk: XuKahramanFactors, force) -> np.nd
     b2, b4, b5 = XU_KAHRAMAN_COEFFICIENTS[1], XU_KAHRAMAN_COEFFICIENTS[3], XU_KAHRAMAN_COEFFICIENTS[4]
     ti = smp.time_index
     x = xk.xs_g * np.sqrt(force)[ti]
-    return np.exp(b4 * x + b5 * np.exp(-x) + xk.c0) * (force ** (0.5 * b2))[ti] * xk.tail_g
+    e = np.exp(-x)  # in place below: exp(b4 x + b5 e^(−x) + c0) F^(b2/2) tail_g, the same operations in order
+    e *= b5
+    x *= b4
+    x += e
+    x += xk.c0
+    np.exp(x, out=x)
+    x *= (force ** (0.5 * b2))[ti]
+    x *= xk.tail_g
+    return x
 
 
 def sampling(ctx, t) -> FrictionSampling:

@@ -85,8 +85,8 @@ def test_friction_sampling_is_kept_per_exact_time_grid_and_cannot_go_stale(seed_
     t_b[7] = np.nextafter(t_b[7], np.inf)
     assert fs.sampling(ctx, t_b) is not s  # one time one ulp off: a grid of its own
     # the sampling is read-only, and so is every context array it was derived from
-    for a in (s.fraction, s.roll, s.segment, s.chi, ctx.roll, ctx.fraction, ctx.next_roll, ctx.next_fraction,
-              ctx.segment_length, ctx.next_segment_length):
+    for a in (s.fraction, s.cand_roll, s.cand_segment, s.chi, s.weights, ctx.roll, ctx.fraction, ctx.next_roll,
+              ctx.next_fraction, ctx.segment_length, ctx.next_segment_length):
         with pytest.raises(ValueError):
             a[(0,) * a.ndim] = 1.0
     # a context made from it (another speed, replace) starts afresh and matches the direct path
