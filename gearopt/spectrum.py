@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from gearopt._lazy import pandas as pd
+from gearopt.kept import Kept
 
 
 @dataclass(frozen=True)
@@ -136,27 +137,15 @@ def evaluate_series(terms, t) -> list:
     return out
 
 
-_TRIG_KEPT: dict = {}  # (period, n_harmonics, derivative, times) -> FourierSeries._trig, read-only
 _TRIG_MAX_TIMES = 4096
-_TRIG_MAX = 8
+_TRIG_KEPT = Kept(8)
 
 
 def _kept_trig(fs, t, d, key, tkey):
     """``fs._trig(t, d)``, kept for a few exact (period, harmonic count, derivative, times): every
     design of a study evaluates its k(t), e(t) at the same times over the same period (the
     collocation points, the friction samples), and the matrices depend on nothing else."""
-    if tkey is None:
-        return fs._trig(t, d)
-    full = key + (t.shape, tkey)
-    hit = _TRIG_KEPT.get(full)
-    if hit is None:
-        hit = fs._trig(t, d)
-        for a in hit:
-            a.setflags(write=False)
-        if len(_TRIG_KEPT) >= _TRIG_MAX:
-            _TRIG_KEPT.pop(next(iter(_TRIG_KEPT)))
-        _TRIG_KEPT[full] = hit
-    return hit
+    return _TRIG_KEPT.get(None if tkey is None else key + (t.shape, tkey), lambda: fs._trig(t, d))
 
 
 def harmonic_amplitudes(samples, orders) -> np.ndarray:

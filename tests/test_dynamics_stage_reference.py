@@ -32,7 +32,7 @@ from gearopt.dynamics.model import build_model
 from gearopt.geometry import operating_point, pair_geometry
 from gearopt.ltca import mesh_cycle
 
-from test_periodic_overhead import _eig_shift, _loop_monodromy, _multipliers
+from test_periodic_overhead import _batched_monodromy, _eig_shift, _loop_monodromy, _multipliers, _scaled_difference
 
 ROOT = Path(__file__).resolve().parents[1]
 #: seed and its modified twin share the period (the kept matrices are reused with another
@@ -111,14 +111,8 @@ def test_stage_equals_the_unoptimised_reference_design_after_design(cases, monke
         # the multipliers: the reference from the loop monodromy of the reference solution
         prob, null = _problem(model, sb)
         M_ref = _loop_monodromy(prob, sb, null)
-        params = prob._pack(sa.period, sa.p, sa.U, sa.eps, sa.x_scale, null)
-        z = (sa.nodes / sa.x_scale[:, None, None]).transpose(1, 2, 0).ravel()
-        if prob.null_mode:
-            z = np.concatenate([z, [sa.alpha / params[-1]]])
-        M_new = prob._monodromy(z, params, sa.period)
         x_s = sb.x_scale
-        norm = np.max(np.abs(M_ref / x_s[:, None] * x_s[None, :]))
-        rel = float(np.max(np.abs((M_new - M_ref) / x_s[:, None] * x_s[None, :])) / norm)
+        rel = _scaled_difference(_batched_monodromy(prob, sa, null), M_ref, x_s)
         assert rel < 1e-11, (name, rel)
         tol = 10 * _eig_shift(M_ref, null, max(rel, 1e-15), x_s)
         assert tol < 1e-5, (name, tol)

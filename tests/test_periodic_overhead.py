@@ -74,6 +74,21 @@ def _loop_monodromy(prob, sol, null):
     return M
 
 
+def _batched_monodromy(prob, sol, null):
+    """M of the optimised path (``PeriodicProblem._monodromy``) at the unknowns of ``sol``."""
+    params = prob._pack(sol.period, sol.p, sol.U, sol.eps, sol.x_scale, null)
+    z = (sol.nodes / sol.x_scale[:, None, None]).transpose(1, 2, 0).ravel()
+    if prob.null_mode:
+        z = np.concatenate([z, [sol.alpha / params[-1]]])
+    return prob._monodromy(z, params, sol.period)
+
+
+def _scaled_difference(M, M_ref, x_scale) -> float:
+    """max |S⁻¹ (M − M_ref) S| / max |S⁻¹ M_ref S| (S = diag(x_scale))."""
+    S = np.asarray(x_scale, float)
+    return float(np.max(np.abs((M - M_ref) / S[:, None] * S[None, :])) / np.max(np.abs(M_ref / S[:, None] * S[None, :])))
+
+
 def _multipliers(M, null):
     return np.linalg.eigvals(M) if null is None else P._quotient_eigvals(M, *null)
 
@@ -130,13 +145,9 @@ def test_batched_floquet_equals_the_loop_and_deferred_multipliers_equal_the_solv
     null = P.null_mode(model)
     prob = P.get_problem(rhs, n_x, sol.U.shape[0], sol.p.size, 24, 3, "legendre", "newton", sol.eps, null is not None)
     M_ref = _loop_monodromy(prob, sol, null)
-    params = prob._pack(sol.period, sol.p, sol.U, sol.eps, sol.x_scale, null)
-    z = (sol.nodes / sol.x_scale[:, None, None]).transpose(1, 2, 0).ravel()
-    if prob.null_mode:
-        z = np.concatenate([z, [sol.alpha / params[-1]]])
-    M_new = prob._monodromy(z, params, sol.period)
+    M_new = _batched_monodromy(prob, sol, null)
     S = sol.x_scale
-    rel = float(np.max(np.abs((M_new - M_ref) / S[:, None] * S[None, :])) / np.max(np.abs(M_ref / S[:, None] * S[None, :])))
+    rel = _scaled_difference(M_new, M_ref, S)
     assert rel < 1e-13
     tol = 10 * _eig_shift(M_ref, null, max(rel, 1e-15), S)
     assert tol < 1e-5  # a sanity bound: ~√δ at δ ~ 1e-14

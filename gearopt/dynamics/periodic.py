@@ -48,6 +48,7 @@ from gearopt._lazy import pandas as pd
 
 from gearopt.dynamics.casadi_numpy import numpy_call
 from gearopt.errors import InputError, SolverError
+from gearopt.kept import Kept
 
 SCHEMES = ("legendre", "radau")
 SOLVERS = ("newton", "kinsol", "ipopt")
@@ -669,8 +670,7 @@ class PeriodicSolution:
         return df
 
 
-_BASIS: dict = {}  # (grid, period, times) -> (interval index, Lagrange basis), read-only
-_BASIS_MAX = 8
+_BASIS = Kept(8)  # (grid, period, times) -> (interval index, Lagrange basis)
 
 
 def _state_basis(grid: CollocationGrid, period: float, t: np.ndarray):
@@ -678,21 +678,14 @@ def _state_basis(grid: CollocationGrid, period: float, t: np.ndarray):
     the friction loop and the response sample every solution of a study at the same times over
     the same period, so a few are kept, keyed by the exact grid, period and times (the same
     numbers as computing them afresh)."""
+    def make():
+        N = grid.n_intervals
+        ph = np.mod(t / period, 1.0) * N
+        k = np.minimum(np.floor(ph).astype(int), N - 1)
+        return k, grid.lagrange_basis(ph - k)  # (n,), (n, d+1)
+
     key = (grid.n_intervals, grid.degree, grid.scheme, float(period), t.shape, t.tobytes()) if t.size <= 4096 else None
-    hit = _BASIS.get(key) if key is not None else None
-    if hit is not None:
-        return hit
-    N = grid.n_intervals
-    ph = np.mod(t / period, 1.0) * N
-    k = np.minimum(np.floor(ph).astype(int), N - 1)
-    L = grid.lagrange_basis(ph - k)  # (n, d+1)
-    if key is not None:
-        for a in (k, L):
-            a.setflags(write=False)
-        if len(_BASIS) >= _BASIS_MAX:
-            _BASIS.pop(next(iter(_BASIS)))
-        _BASIS[key] = (k, L)
-    return k, L
+    return _BASIS.get(key, make)
 
 
 def guess_from_function(grid: CollocationGrid, period: float, fun: Callable) -> np.ndarray:
@@ -768,8 +761,7 @@ def harmonic_guess(rhs: Callable, x0, p, period: float, u_fun: Callable, eps: fl
     return fun
 
 
-_TRIG: dict = {}  # (period, n_h, times) -> (cos, sin) of the harmonic guess (_harmonic_trig)
-_TRIG_MAX = 8
+_TRIG = Kept(8)  # (period, n_h, times) -> (cos, sin) of the harmonic guess (_harmonic_trig)
 
 
 def _harmonic_trig(period: float, n_h: int, wn: np.ndarray, tt: np.ndarray):
@@ -777,19 +769,11 @@ def _harmonic_trig(period: float, n_h: int, wn: np.ndarray, tt: np.ndarray):
     times ``tt``: the harmonic guess is evaluated at the nodes of the same grid over the same
     period for every design of a study (a few are kept, read-only, keyed by the exact period and
     times; the same numbers as computing them afresh)."""
-    key = (period, n_h, tt.tobytes()) if tt.size <= 4096 else None
-    hit = _TRIG.get(key) if key is not None else None
-    if hit is not None:
-        return hit
-    th = wn[:, None] * tt[None, :]
-    out = (np.cos(th), np.sin(th))
-    if key is not None:
-        for a in out:
-            a.setflags(write=False)
-        if len(_TRIG) >= _TRIG_MAX:
-            _TRIG.pop(next(iter(_TRIG)))
-        _TRIG[key] = out
-    return out
+    def make():
+        th = wn[:, None] * tt[None, :]
+        return np.cos(th), np.sin(th)
+
+    return _TRIG.get((period, n_h, tt.shape, tt.tobytes()) if tt.size <= 4096 else None, make)
 
 
 def _harmonic_solve(A, s, G):
