@@ -31,8 +31,9 @@ def _entry(fn):
             outs = []
             for i in range(fn.n_out()):
                 sp = fn.sparsity_out(i)
-                pattern = None if sp.is_dense() else (np.array(sp.row(), dtype=np.intp),
-                                                      np.array(sp.get_col(), dtype=np.intp))
+                # a sparse result: the flat (row-major) positions of its nonzeros in the dense array
+                pattern = None if sp.is_dense() else (np.array(sp.row(), dtype=np.intp) * sp.size2()
+                                                      + np.array(sp.get_col(), dtype=np.intp))
                 outs.append((sp.size1(), sp.size2(), sp.nnz(), pattern))
             ent = (fn, buf, ev, ins, outs)
         cache[id(fn)] = ent
@@ -65,7 +66,7 @@ def numpy_call(fn, *args) -> list[np.ndarray]:
         if pattern is None:
             out.append(r.reshape((n1, n2), order="F"))
         else:
-            a = np.zeros((n1, n2))
+            a = np.zeros(n1 * n2)
             a[pattern] = r
-            out.append(a)
+            out.append(a.reshape(n1, n2))
     return out
