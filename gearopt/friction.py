@@ -939,11 +939,8 @@ def friction_context(inp, geom, op, ltca_result_or_arrays, law: str = "xu_kahram
     offsets = np.asarray(offsets, int)
     nxt = np.roll(np.arange(n_pos), -1)
     shift = np.rint((roll[:, 0, 0] + ds - roll[nxt, 0, 0]) / pbt).astype(int)  # (n_pos,)
-    pos_of = {int(k): j for j, k in enumerate(offsets)}
     seg = np.array(np.broadcast_to(np.asarray(seg, dtype=float), roll.shape))
-    # the pair index jj at position i + 1 of pair j at position i (-1: it has left the zone)
-    jj = np.array([[pos_of.get(int(o) + int(sh), -1) for o in offsets] for sh in shift], dtype=int).reshape(
-        n_pos, len(offsets))
+    jj = _next_pair_index(offsets, shift)  # (n_pos, n_pairs)
     found = (jj >= 0)[..., None]
     rows, cols = nxt[:, None], np.maximum(jj, 0)
     next_roll = np.where(found, roll[rows, cols], roll + ds)
@@ -961,6 +958,21 @@ def friction_context(inp, geom, op, ltca_result_or_arrays, law: str = "xu_kahram
         output_speed=op.output_speed, velocity_scale=vscale, sum_velocity_pitch=_sum_velocity_pitch(geom, op),
         bt_per_force=math.cos(geom.base_helix_angle) / geom.effective_face_width, geom=geom,
     )
+
+
+def _next_pair_index(offsets: np.ndarray, shift: np.ndarray) -> np.ndarray:
+    """(n_pos, n_pairs): the pair index at position i + 1 of pair j at position i, that is the index
+    of the offset ``offsets[j] + shift[i]`` among ``offsets`` (the last, if one repeats), −1 where
+    there is none (the pair has left the zone); integer arrays."""
+    want = offsets[None, :] + shift[:, None]
+    if not offsets.size:
+        return np.full(want.shape, -1)
+    order = np.argsort(offsets, kind="stable")
+    srt = offsets[order]
+    at = np.searchsorted(srt, want, side="right") - 1  # the last offset <= want
+    ok = at >= 0
+    at = np.maximum(at, 0)
+    return np.where(ok & (srt[at] == want), order[at], -1)
 
 
 def _read_only(a) -> np.ndarray:

@@ -363,3 +363,16 @@ def test_friction_terms_at_their_own_sample_times_equal_the_interpolation(seed_d
     before = ft.chi_mu.copy()
     ft(t)[0][:] += 1.0  # a copy: the terms are not changed through the result
     assert np.array_equal(ft.chi_mu, before)
+
+
+def test_next_pair_index_equals_the_offset_lookup():
+    """friction_context's pair matching from one position to the next, vectorised, against the
+    dictionary lookup it replaced (offset -> its last index), on random offsets with repeats."""
+    rng = np.random.default_rng(3)
+    for _ in range(500):
+        offsets = rng.integers(-3, 4, rng.integers(0, 6))
+        shift = rng.integers(-2, 3, rng.integers(1, 30))
+        pos_of = {int(k): j for j, k in enumerate(offsets)}
+        ref = np.array([[pos_of.get(int(o) + int(sh), -1) for o in offsets] for sh in shift],
+                       dtype=int).reshape(shift.size, offsets.size)
+        assert np.array_equal(fr._next_pair_index(offsets, shift), ref)
