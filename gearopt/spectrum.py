@@ -67,8 +67,8 @@ class FourierSeries:
         cos = 2.0 * c[1 : n + 1].real
         sin = -2.0 * c[1 : n + 1].imag
         if interpolate and n_harmonics is None and m % 2 == 0 and m >= 2:
-            cos = np.r_[cos, c[m // 2].real]
-            sin = np.r_[sin, 0.0]
+            cos = np.append(cos, c[m // 2].real)  # (np.r_ costs ~10x)
+            sin = np.append(sin, 0.0)
         return cls(period=float(period), mean=float(c[0].real), cos=cos.copy(), sin=sin.copy())
 
     @property
