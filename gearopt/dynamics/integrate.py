@@ -38,7 +38,7 @@ def _state_scale(model) -> np.ndarray:
     s = np.full(dm.N_DOF, d0)
     s[dm.TH1] = d0 / p[dm.P_RB1]
     s[dm.TH2] = d0 / p[dm.P_RB2]
-    return np.r_[s, s * 2 * math.pi * model.mesh_frequency]
+    return np.concatenate([s, s * 2 * math.pi * model.mesh_frequency])  # (np.r_ costs ~10x)
 
 
 def _event_functions(model):
