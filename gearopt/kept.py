@@ -32,7 +32,10 @@ class Kept:
                 if isinstance(a, np.ndarray):
                     a.setflags(write=False)
             if len(self._items) >= self.size:
-                self._items.pop(next(iter(self._items)))
+                try:  # another thread may have evicted it first: a cache, nothing lost
+                    self._items.pop(next(iter(self._items)), None)
+                except (StopIteration, RuntimeError):
+                    pass
             self._items[key] = hit
         return hit
 

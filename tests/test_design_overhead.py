@@ -376,3 +376,25 @@ def test_next_pair_index_equals_the_offset_lookup():
         ref = np.array([[pos_of.get(int(o) + int(sh), -1) for o in offsets] for sh in shift],
                        dtype=int).reshape(shift.size, offsets.size)
         assert np.array_equal(fr._next_pair_index(offsets, shift), ref)
+
+
+def test_kept_results_are_bounded_read_only_and_exact_keyed():
+    from gearopt.kept import Kept
+
+    k = Kept(2)
+    calls = []
+
+    def make(v):
+        def f():
+            calls.append(v)
+            return np.full(3, float(v)), np.arange(2.0)
+        return f
+
+    a = k.get(("a",), make(1))
+    assert k.get(("a",), make(9)) is a and calls == [1]  # a hit: no recomputation
+    with pytest.raises(ValueError):
+        a[0][0] = 5.0  # read-only
+    k.get(("b",), make(2))
+    k.get(("c",), make(3))  # the oldest ("a") goes
+    assert len(k) == 2 and k.get(("a",), make(4))[0][0] == 4.0 and calls == [1, 2, 3, 4]
+    assert k.get(None, make(5))[0].flags.writeable and len(k) == 2  # no key: computed, not kept
