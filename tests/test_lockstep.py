@@ -196,3 +196,35 @@ def test_pareto_sweep_in_lockstep_asks_for_the_same_points_as_one_by_one(study, 
     pd.testing.assert_frame_equal(fa, fb)
     assert fronts["lockstep"]["sweep"].notna().sum() >= 1
     assert batches["lockstep"] < batches["one_by_one"]
+
+
+def test_extra_starts_two_copies_of_one_design_tie_on_the_design_id(study):
+    """Two copies of one design (a DOE point met again by DE, 1 ulp apart) whose merits differ by
+    rounding noise: the extra start is the same whichever copy the noise favours (the design id
+    decides), so a rounding-level change of the chain cannot change the refinement's points."""
+    from types import SimpleNamespace
+
+    from gearopt.study.optimise import extra_starts
+
+    space = study.space
+    u_far = np.full(len(space.names), 0.9)
+    u_copy = np.full(len(space.names), 0.2)
+    x_doe, x_de = (np.asarray(space.from_unit(u), float) for u in (u_copy, u_copy + 1e-12))
+
+    class Merit:  # the ObjectiveSet interface extra_starts uses: score(record)
+        def score(self, r):
+            return {"feasible": True, "merit": r["m"]}
+
+    def pick(m_doe, m_de):
+        cache = {}
+        for did, src, m, x in (("b-doe", "doe", m_doe, x_doe), ("a-de", "de", m_de, x_de)):
+            cache[did] = {"design_id": did, "source": src, "status": "ok", "m": m, **dict(zip(space.names, x))}
+        ev = SimpleNamespace(study=study, cache=cache)
+        (u,) = extra_starts(ev, Merit(), u_far, 1)
+        return u
+
+    a, b = pick(1.0, 1.0 + 5e-14), pick(1.0 + 5e-14, 1.0)
+    np.testing.assert_array_equal(a, b)  # the same copy ("a-de", the lower id) both times
+    # a real difference in merit still decides
+    c = pick(1.0, 1.0 + 1e-6)
+    assert not np.array_equal(c, a)

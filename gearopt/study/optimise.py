@@ -323,7 +323,7 @@ def _nelder_mead(func, u0, bounds, maxiter: int, tol: float, minimize):
 
 def extra_starts(ev: Evaluator, objectives: ObjectiveSet, u_first, k: int) -> list:
     """Up to ``k`` more start points (unit cube) for the Nelder–Mead runs beside ``u_first``: the
-    best designs (feasible first, then merit, then design id) of the DOE, the baseline and the DE
+    best designs (feasible first, then merit to 10 significant digits, then design id) of the DOE, the baseline and the DE
     phase (:data:`START_SOURCES`, so that a restart picks the same ones whatever else its store
     holds), each at least :data:`START_MIN_DISTANCE` (max-norm) from every start chosen before."""
     if k <= 0:
@@ -335,7 +335,9 @@ def extra_starts(ev: Evaluator, objectives: ObjectiveSet, u_first, k: int) -> li
             continue
         sc = objectives.score(r)
         if _finite(sc["merit"]):
-            cands.append(((not sc["feasible"], float(sc["merit"]), str(r["design_id"])), r))
+            # the merit to 10 significant digits: two copies of one design (a DOE point met again by
+            # DE, 1 ulp apart) tie and the design id decides, not rounding noise of the chain
+            cands.append(((not sc["feasible"], float(f"{float(sc['merit']):.10g}"), str(r["design_id"])), r))
     chosen = [np.asarray(u_first, float)]
     for _key, r in sorted(cands, key=lambda c: c[0]):
         u = np.clip(np.asarray(space.to_unit([float(r[v]) for v in space.names]), float), 0.0, 1.0)
