@@ -12,8 +12,13 @@ Printed:
 1. the neighbour coupling: per gear, the FE's mean response of the teeth ±1 to a load spread over
    the loaded tooth's flank grid [m/N] against the rule of gearopt.ltca.body_coupling (rigid
    twist + local + plate);
-2. the table: FE, "before" (``[ltca] body_coupling = false``, the model before issue 12), "after"
-   (the default), and the default with λ/mn of the scan;
+2. the table: FE; "before" (``[ltca] body_coupling = false`` with the face coupling cut where a
+   contact line leaves a tooth over its tip: the model before issue 12); "d1, cut" (the body
+   coupling of the last session, main bfc8ee2: every pair of teeth coupled with the nearest
+   neighbours' value, the tip cut kept); "after" (the default: the cross term by tooth distance,
+   no tip cut); "after, FE sector" (the default with the teeth further apart than the FE sector's
+   neighbours (n_side) uncoupled, as the referee is: a diagnostic of the model's parts, not the
+   acceptance); and the default with λ/mn of the scan;
 3. the differences to the FE (slice − FE, % of the FE) before and after, and the λ/mn that
    minimises the squared relative difference of KHβ (the figure λ acts on: the face coupling)
    over the ``--fit`` pairs, with its differences on the others (the pairs it was not fitted to).
@@ -83,6 +88,31 @@ def with_keys(data, **sections):
     for sec, kv in sections.items():
         d.setdefault(sec, {}).update(kv)
     return d
+
+
+def variant_cycle(inp, g, op, kw, *, tip_cut=False, body="model", max_distance=None, coupling_length=None):
+    """The slice model's LTCA with the older variants of its structure (module docstring, 2):
+    ``tip_cut`` (FlexibilityModel.tip_cut), ``body`` "model" (the default body coupling), "d1" (the
+    nearest neighbours' cross term for every pair of teeth) or None (independent tooth pairs),
+    ``max_distance`` (body_flexibility's). Same QP and separations as the default."""
+    from dataclasses import replace
+
+    from gearopt.fe.ltca_fe import compact_dense
+    from gearopt.ltca.body_coupling import body_flexibility
+    from gearopt.ltca.cycle import prepare_cycle, solve_cycle
+    from gearopt.ltca.flexibility import structural_stiffness
+    from gearopt.ltca.tridiagonal import spd_tridiagonal_inverse
+
+    prep = prepare_cycle(inp, g, op, model="potential_energy", coupling_length=coupling_length, **kw)
+    fm = replace(prep.fm, tip_cut=tip_cut)
+    k1, k2 = structural_stiffness(fm, prep.grid)
+    blocks = spd_tridiagonal_inverse(*k1) + spd_tridiagonal_inverse(*k2)
+    dense = compact = None
+    if body is not None:
+        bc = prep.fm.body if body == "model" else replace(prep.fm.body, decay=())
+        dense = body_flexibility(blocks, prep.grid.pair_offset, bc, max_distance)
+        compact = compact_dense(dense, prep.potential)
+    return solve_cycle(replace(prep, fm=fm, k1=k1, k2=k2, blocks=blocks, dense=dense, dense_compact=compact))
 
 
 def neighbour_table(inp, geom, n_points):
@@ -171,7 +201,7 @@ def main(argv=None) -> int:
 
     from gearopt.config import parse_input
     from gearopt.errors import SolverError
-    from gearopt.fe.ltca_fe import ExperimentalModelWarning
+    from gearopt.fe.ltca_fe import ExperimentalModelWarning, pair_influence
     from gearopt.geometry import operating_point, pair_geometry
     from gearopt.ltca.cycle import mesh_cycle
 
@@ -194,14 +224,14 @@ def main(argv=None) -> int:
                          **figures(fe, mesh_cycle(inp_m, g, op, model="fe", **kw))))
         for row in neighbour_table(inp, g, args.points):
             nb_rows.append(dict(pair=name, **row))
-        # before: independent tooth pairs (the model before issue 12), default λ
-        off = {"body_coupling": False}
-        i0, i0m = (parse_input(with_keys(d, ltca=off), ROOT)
-                   for d in (data, with_keys(data, errors={"misalignment_in_plane_um": mis})))
+        # before: independent tooth pairs with the tip cut (the model before issue 12); "d1, cut":
+        # the body coupling of main bfc8ee2; "after, FE sector": the default truncated as the FE is
         lam_default = 2 * g.addendum_coefficient + g.tip_clearance_coefficient
-        rows.append(dict(pair=name, model="before", lam_mn=lam_default,
-                         **figures(mesh_cycle(i0, g, op, model="potential_energy", **kw),
-                                   mesh_cycle(i0m, g, op, model="potential_energy", **kw))))
+        fe_side = pair_influence(inp, g, args.points).pinion.n_side
+        for lab, opts in (("before", dict(tip_cut=True, body=None)), ("d1, cut", dict(tip_cut=True, body="d1")),
+                          ("after, FE sector", dict(max_distance=fe_side))):
+            rows.append(dict(pair=name, model=lab, lam_mn=lam_default,
+                             **figures(variant_cycle(inp, g, op, kw, **opts), variant_cycle(inp_m, g, op, kw, **opts))))
         for lam in (None,) + tuple(args.lambdas):
             c = None if lam is None else lam * g.normal_module
             r = mesh_cycle(inp, g, op, model="potential_energy", coupling_length=c, **kw)
@@ -232,8 +262,8 @@ def main(argv=None) -> int:
     best = min(cost, key=cost.get) if cost else None
     print("\nslice − FE (% of the FE):")
     for name in fe_t.index:
-        for lab, model, lam in (("before", "before", None), ("after", "after", None),
-                                (f"λ={best}mn", "after, λ scan", best)):
+        for lab, model, lam in (("before", "before", None), ("d1, cut", "d1, cut", None), ("after", "after", None),
+                                ("FE sector", "after, FE sector", None), (f"λ={best}mn", "after, λ scan", best)):
             sel = df[(df.pair == name) & (df.model == model)]
             if lam is not None:
                 sel = sel[sel.lam_mn == lam]

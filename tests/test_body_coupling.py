@@ -61,6 +61,12 @@ def test_inplane_rule_against_the_2d_fe_referee_it_was_not_fitted_to(z, x, rho):
     # (z 20 at ρ 0.5, a body 1.6 pitches deep: 0.83 of it)
     drop = 2 * (1 - NU**2) / (math.pi * E) * math.log(math.sin(2 * math.pi / z) / math.sin(math.pi / z))
     assert 0.75 < (d1 - d2) / drop < 1.15
+    # the model's cross term by tooth distance (BodyCoupling.cross_at, 2-D: no 3-D factor) against
+    # the referee's teeth 2 and 3 pitches away (measured −0.5 / +0.9 % and −2.7 / −0.2 %)
+    bc = BodyCoupling(cross=tw + lo, common=0.0, decay=((z, 2 * (1 - NU**2) / (math.pi * E)),))
+    assert bc.cross_at(1) == pytest.approx(tw + lo, rel=1e-12) and bc.cross_at(0) == 0.0
+    assert bc.cross_at(2) / d2 == pytest.approx(1.0, abs=0.04)
+    assert bc.cross_at(3) / d3 == pytest.approx(1.0, abs=0.04)
 
 
 def test_body_coupling_of_the_seed_pair_and_its_assembly():
@@ -93,6 +99,15 @@ def test_body_coupling_of_the_seed_pair_and_its_assembly():
     assert np.allclose(F, np.swapaxes(F, 1, 2))
     np.testing.assert_allclose(F[:, :m, :m], blocks[:, 0] + bc.common, rtol=1e-12)
     np.testing.assert_allclose(F[:, :m, m:2 * m], bc.cross + bc.common, rtol=1e-12)
+    # teeth two pitches apart: the local term with the chord of two pitches (module docstring)
+    c2 = bc.cross - sum(IN_PLANE_3D * math.cos(g.base_helix_angle) ** 2 / g.effective_face_width * 2 * (1 - NU**2)
+                        / (math.pi * E) * math.log(math.sin(2 * math.pi / z) / math.sin(math.pi / z)) for z in g.teeth)
+    np.testing.assert_allclose(F[:, :m, 2 * m:], c2 + bc.common, rtol=1e-12)
+    assert 0 < c2 < bc.cross
+    # truncated to the nearest neighbours (as an FE sector with n_side 1): teeth 0 and 2 uncoupled
+    Ft = body_flexibility(blocks, np.array([0, 1, 2]), bc, max_distance=1)
+    assert np.all(Ft[:, :m, 2 * m:] == 0.0)
+    np.testing.assert_allclose(Ft[:, :2 * m, :2 * m], F[:, :2 * m, :2 * m], rtol=0, atol=0)
     off = replace(inp, ltca=replace(inp.ltca, body_coupling=False))
     assert flexibility_model(off, g, op).body is None
     assert flexibility_model(inp, g, op, body_coupling=False).body is None

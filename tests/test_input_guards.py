@@ -365,13 +365,16 @@ def test_time_limits_nest_without_extending_the_outer_one():
 
 
 def test_negative_stiffness_series_names_the_flank_deviations(tmp_path, capsys):
-    """A misalignment of 412 µm (long fuzz run, seed 182) makes the LTCA's k(t) so abrupt that its
-    interpolating Fourier series dips below zero; that was reported on 'excitation.stiffness'."""
+    """A misalignment of 412 µm (long fuzz run, seed 182) made the LTCA's k(t) so abrupt that its
+    interpolating Fourier series dipped below zero; that was reported on 'excitation.stiffness'.
+    Since the face coupling of a tooth runs over the whole face (no tip cut, issue 12: the short
+    contact lines at the tooth corners are stiffer, as in the FE) k(t) is smoother and the series
+    stays positive at 412 µm; it dips from ~500 µm (600 µm here)."""
     import shutil
 
     base = tomllib.loads((ROOT / "data" / "seed_pair_modified.toml").read_text())
     shutil.copy(ROOT / "data" / "topography_pinion_twist.csv", tmp_path)
-    d = set_key(base, "errors.misalignment_in_plane_um", 411.6787703755733)
+    d = set_key(base, "errors.misalignment_in_plane_um", 600.0)
     p = tmp_path / "in.toml"
     p.write_text(dumps(d))
     rc = main(["dynamics", str(p)])

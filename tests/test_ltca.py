@@ -304,9 +304,7 @@ def test_symmetric_crowning_gives_symmetric_load_and_te_tends_to_unloaded():
 
 def test_mesh_refinement_converges(seed):
     """k(t) under refinement of the points per contact line (the full study is
-    studies/ltca_convergence.py): the change halves or better per doubling and is below 0.5 %
-    (first-order convergence: the face coupling of a tooth is cut at the grid point where a contact
-    line leaves the tooth over its tip, flexibility.tooth_material)."""
+    studies/ltca_convergence.py): the change halves or better per doubling and is below 0.5 %."""
     inp, g, op = seed
     P = load_for_line_load(g, 100)
     ks = [mesh_cycle(inp, g, op, n_positions=12, n_points=n, load=P).mesh_stiffness for n in (40, 80, 160)]
@@ -403,7 +401,8 @@ def test_cli_rejects_bad_options(tmp_path, capsys):
 
 
 def test_face_coupling_acts_only_through_the_teeth(seed):
-    """A contact line that leaves the pinion over its tip (s > E) has no pinion material there:
+    """The tip cut of the model of issues 11–12 (FlexibilityModel.tip_cut, kept for the comparison
+    with the FE): where a contact line leaves the pinion over its tip (s > E) the cut chain makes
     the pinion's compliance on the points inside the tooth must not depend on the (fictitious)
     slice compliance assigned beyond the tip, and the points beyond it are decoupled; without the
     cut (all links kept) it does depend on it. Independent check with pasternak_stiffness."""

@@ -32,11 +32,12 @@ width b, base helix angle βb, E, ν, G = E/(2(1 + ν)):
    ρ = 0.2 … 0.7 (standard rack, x = 0): within 0.1 % at ρ = 0.3, 1 % for ρ 0.2–0.6, 5 % at 0.7;
    checked on z = 30 (x 0.3), z = 60 (x −0.2) at ρ 0.3 and z = 96, z = 20 (x 0.2) at ρ 0.5, which it
    was not fitted to: −0.6 … +2.5 % (``studies/fe_calibration.py --body-2d`` prints the comparison;
-   test in ``tests/test_body_coupling.py``). The 2-D FE decays with the tooth distance d as the
-   ln(2 sin(dπ/z)) law says (3.58 / 3.24 / 3.01 for d = 1, 2, 3 on z = 48, in units of 1/E per unit
-   face width); the model keeps the nearest neighbour's value for every pair of teeth (pairs at
-   d ≥ 2 carry little load together and are ~10 % less coupled), so the term is uniform over all
-   points and of rank one in the tooth index. The 3-D FE of the same body (the seed pinion as a
+   test in ``tests/test_body_coupling.py``). For two teeth d pitches apart the local term takes
+   the chord of d pitches, ln(2 sin(dπ/z)) (:meth:`BodyCoupling.cross_at`); the 2-D FE decays so
+   (3.58 / 3.24 / 3.01 for d = 1, 2, 3 on z = 48, in units of 1/E per unit face width: the drops
+   are 2(1 − ν²)/(π E)·Δln within a few %; test in ``tests/test_body_coupling.py``). The rigid
+   twist is the same for every d. The term is uniform over the points of two teeth (rank one per
+   pair of teeth). The 3-D FE of the same body (the seed pinion as a
    spur gear, ``MeshSpec()`` ring) reads 1.064 × the 2-D value (free face ends, depth read-out):
    the factor :data:`IN_PLANE_3D`.
 2. **Out-of-plane (plate) bending of the blank** by the axial component F sin βb of the normal
@@ -56,8 +57,8 @@ width b, base helix angle βb, E, ν, G = E/(2(1 + ν)):
    wide faces (b³).
 
 In the LTCA (:func:`body_flexibility`) the flexibility of a position is then
-F = blockdiag(F_pair) + c_x,Σ (J − blockdiag J) + c_p,Σ J (J the all-ones matrix, Σ over pinion
-and gear), dense over the tooth pairs of the position (:mod:`gearopt.ltca.cycle` solves it on the
+F = blockdiag(F_pair) + c_x,Σ(d) (J − blockdiag J) + c_p,Σ J (J the all-ones matrix, Σ over pinion
+and gear, d the tooth distance of the two points' pairs), dense over the tooth pairs of the position (:mod:`gearopt.ltca.cycle` solves it on the
 dense path of the FE model).
 
 Units: SI; compliances [m/N] in the normal direction, per point load.
@@ -82,12 +83,25 @@ PLATE_FACTOR = 2.1
 @dataclass(frozen=True)
 class BodyCoupling:
     """Body coupling of one pair [m/N] (normal point load -> normal deflection), each the sum over
-    the pinion and the gear: ``cross`` between points on different teeth, ``common`` between any two
-    points (the plate term); ``parts`` per gear: (twist, local, plate) of the pinion and the gear."""
+    the pinion and the gear: ``cross`` between points on neighbouring teeth (d = 1), ``common``
+    between any two points (the plate term); ``parts`` per gear: (twist, local, plate) of the pinion
+    and the gear (local at d = 1); ``decay`` per gear: (z, IN_PLANE_3D · cos²βb/b · 2(1 − ν²)/(π E))
+    [m/N], the factor of −ln(sin(dπ/z)/sin(π/z)) in the local term at d pitches (:meth:`cross_at`)."""
 
     cross: float
     common: float
     parts: tuple = ()
+    decay: tuple = ()
+
+    def cross_at(self, d) -> np.ndarray:
+        """c_x,Σ(d) [m/N] between points on two teeth d = 1, 2, … pitches apart (array of any shape;
+        d = 0 -> 0): the d = 1 value less Σ decay · ln(sin(dπ/z)/sin(π/z)) (module docstring, term 1)."""
+        d = np.asarray(d)
+        out = np.where(d > 0, self.cross, 0.0)
+        for z, f in self.decay:
+            dd = np.clip(d, 1, None)
+            out = out - np.where(d > 0, f * np.log(np.abs(np.sin(dd * math.pi / z)) / math.sin(math.pi / z)), 0.0)
+        return out
 
 
 def inplane_body_coupling(teeth, base_radius, root_radius, inner_radius, face_width, base_helix_angle,
@@ -115,7 +129,8 @@ def body_coupling(geom, sections) -> BodyCoupling:
     (the clamp radius ri = rf / hfi, the one Sainsot's term uses)."""
     b = geom.effective_face_width
     bb = geom.base_helix_angle
-    parts, cross, common = [], 0.0, 0.0
+    parts, decay, cross, common = [], [], 0.0, 0.0
+    cb2 = math.cos(bb) ** 2
     for z, s in zip(geom.teeth, sections):
         tw, lo = inplane_body_coupling(int(z), s.base_radius, s.root_radius, s.root_radius / s.hfi, b, bb,
                                        s.youngs_modulus, s.poisson_ratio)
@@ -123,16 +138,23 @@ def body_coupling(geom, sections) -> BodyCoupling:
         parts.append((tw, lo, pl))
         cross += IN_PLANE_3D * (tw + lo)
         common += pl
-    return BodyCoupling(cross=float(cross), common=float(common), parts=tuple(parts))
+        decay.append((int(z), IN_PLANE_3D * cb2 / b * 2 * (1 - s.poisson_ratio**2) / (math.pi * s.youngs_modulus)))
+    return BodyCoupling(cross=float(cross), common=float(common), parts=tuple(parts), decay=tuple(decay))
 
 
-def body_flexibility(blocks, pair_offset, coupling: BodyCoupling) -> np.ndarray:
+def body_flexibility(blocks, pair_offset, coupling: BodyCoupling, max_distance: int | None = None) -> np.ndarray:
     """Dense F_struct (n_pos, N, N) [m/N], N = n_pairs · n_pts (pair-major), from the per-pair
-    slice blocks (n_pos, n_pairs, n_pts, n_pts) [m/N]: blockdiag + c_x (J − blockdiag J) + c_p J."""
+    slice blocks (n_pos, n_pairs, n_pts, n_pts) [m/N]: blockdiag + c_x(d) (J − blockdiag J) + c_p J.
+    ``max_distance``: teeth more than that many pitches apart uncoupled (no c_x, no c_p), as in an
+    FE referee whose sector couples only that many neighbours (``studies/fe_calibration.py``);
+    None (the model): all coupled."""
     G, nb, m = blocks.shape[:3]
-    k = np.repeat(np.asarray(pair_offset), m)
-    other = (k[:, None] != k[None, :]).astype(float)
-    F = np.broadcast_to(coupling.cross * other + coupling.common, (G, nb * m, nb * m)).copy()
+    off = np.asarray(pair_offset)
+    d = np.abs(off[:, None] - off[None, :])
+    c = coupling.cross_at(d) + coupling.common
+    if max_distance is not None:
+        c = np.where(d > max_distance, 0.0, c)
+    F = np.broadcast_to(np.repeat(np.repeat(c, m, axis=0), m, axis=1), (G, nb * m, nb * m)).copy()
     for j in range(nb):
         F[:, j * m:(j + 1) * m, j * m:(j + 1) * m] += blocks[:, j]
     return F

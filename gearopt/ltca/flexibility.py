@@ -18,12 +18,17 @@ The model is built in layers, each a pure vectorised function of arrays:
 3. **Coupling along the face width**: each tooth is a Pasternak foundation along the face (Winkler
    springs = the slice compliances, coupled by a shear layer with decay length λ, free ends), so a
    point load at one end deflects the whole tooth with an exp(−|Δw|/λ) influence, in the spirit of
-   the exponential influence of Ajmi & Velex (2005, Mech. Mach. Theory 40:173). Along an inclined
-   contact line the chain of each tooth stops where the line leaves that tooth past its tip
-   (:func:`tooth_material`): coupling through the missing part of a tooth would stiffen the short
-   lines at the tooth corners and flatten k(t) (on the seed pair it took the order-1 harmonic of
-   k from 2.5 % to 0.5 %; Ajmi & Velex found thin slices adequate for the global k(t), which the
-   material-limited coupling stays close to). The block of one
+   the exponential influence of Ajmi & Velex (2005, Mech. Mach. Theory 40:173). The chain of each
+   tooth runs over the whole face, also where an inclined contact line has left that tooth over its
+   tip: the tooth is there at those face positions (the line passes above its tip edge), and its
+   slice is taken at the nearest point of the active flank, the tip (:func:`structural_compliance`
+   clips the roll distance into the zone of action). Checked against the 3-D FE referee
+   (:mod:`gearopt.fe`) on the seed pair, mn 4 23/67 and mn 8 17/103 by the stiffness of each tooth
+   pair's contact line under a uniform approach (1ᵀB⁻¹1 of its block, 24 positions × 20 points):
+   slice/FE 0.92–1.37 on the short lines at the tooth corners (1–5 points) and 1.02–1.09 on the
+   others. The model of issues 11–12 cut the chain there instead (:func:`tooth_material`,
+   ``FlexibilityModel.tip_cut``): the short lines then read 0.33–0.70 of the FE, which made the
+   loaded TE p-p 25–40 % off the FE's (``studies/fe_calibration.py`` prints both). The block of one
    tooth pair is F = K1⁻¹ + K2⁻¹ + H, with Ki the (SPD, tridiagonal) stiffness matrix of tooth i and
    H the diagonal Hertz compliance, so F is symmetric positive definite, and a uniform line load
    gives exactly the thin-slice deflection (the coupling only redistributes non-uniform loads).
@@ -288,6 +293,10 @@ class FlexibilityModel:
         an engineering estimate from the deflection profile of a cantilever plate under a point
         load at its free edge (it falls to ~½ at one plate length from the load). 0 -> uncoupled
         thin slices.
+    tip_cut : cut the face coupling of a tooth where a contact line leaves it over its tip
+        (:func:`tooth_material`; the model of issues 11–12, kept for the comparison with the FE in
+        ``studies/fe_calibration.py``). False (default): the chain runs over the whole face (module
+        docstring, layer 3).
     """
 
     geom: object
@@ -297,6 +306,7 @@ class FlexibilityModel:
     coupling_length: float = 0.0
     iso_line_stiffness: float = 0.0  # [N/m²], iso6336 model only
     body: object = None  # BodyCoupling (gearopt.ltca.body_coupling) of the potential_energy model, None = uncoupled
+    tip_cut: bool = False
 
     @property
     def e_star(self) -> float:
@@ -387,6 +397,8 @@ def structural_stiffness(fm: FlexibilityModel, grid):
     ((diag1, off1), (diag2, off2)), shapes (n_pos, n_pairs, n_pts) and (..., n_pts − 1) [N/m]."""
     dw = face_spacing(grid)
     c1, c2 = structural_compliance(fm, grid.roll)
+    if not fm.tip_cut:  # the chain of each tooth over the whole face (module docstring, layer 3)
+        return (pasternak_stiffness(c1, dw, fm.coupling_length), pasternak_stiffness(c2, dw, fm.coupling_length))
     (a1, b1), (a2, b2) = tooth_material(fm, grid.roll)
     return (pasternak_stiffness(c1, dw, fm.coupling_length, a1, b1),
             pasternak_stiffness(c2, dw, fm.coupling_length, a2, b2))
@@ -399,11 +411,10 @@ def tooth_material(fm: FlexibilityModel, roll):
 
     Past point E the line has left the pinion over its tip (E is the pinion's tip on the line of
     action), before point A the gear over its tip; below the active profile (s < A for the pinion,
-    s > E for the gear) the tooth continues into its root and keeps its material. The face
-    coupling of a tooth acts only through its own material, so a short contact line at a tooth's
-    corner is not stiffened by a part of the tooth that is not there (the tip is a free edge).
-    The cut falls on the grid points, so k(t) converges to first order in the point spacing
-    (studies/ltca_convergence.py)."""
+    s > E for the gear) the tooth continues into its root and keeps its material. Used only with
+    ``FlexibilityModel.tip_cut`` (the model of issues 11–12): the cut assumed no tooth beyond the
+    line's tip crossing, which the 3-D FE contradicts (module docstring, layer 3). The cut falls
+    on the grid points, so k(t) converges to first order in the point spacing."""
     g = fm.geom
     s = np.asarray(roll, dtype=float)
     tol = 1e-9 * g.line_of_action_length
