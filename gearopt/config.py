@@ -154,8 +154,8 @@ class LtcaInput:
     face_coupling_length: float | None = key(toml="face_coupling_length_mm", unit="mm", scale=MM, ge=0, le=1000,
                                              optional=True,
                                              doc="λ of the Pasternak coupling along the face (a point load's "
-                                                 "influence decays as exp(−Δw/λ)); default the tooth depth "
-                                                 "(2ha* + c*)·mn; 0 = independent thin slices")
+                                                 "influence decays as exp(−Δw/λ)); default the working depth "
+                                                 "2ha*·mn (fitted to the FE, issue 12); 0 = independent thin slices")
     model: str = key("potential_energy", kind=str, choices=("potential_energy", "iso6336", "fe"),
                      doc="tooth stiffness model of the LTCA: potential_energy (slice model), iso6336, or fe "
                          "(3-D finite-element influence coefficients, cached per macro-geometry; gearopt.fe)")

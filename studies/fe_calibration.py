@@ -65,7 +65,8 @@ input_speed_rpm = 1500.0
 input_torque_Nm = 564.0
 """
 PAIR_B = Path(__file__).resolve().parents[1] / "data" / "pair_mn8_17_103.toml"  # the ISO/TR 6336-30 size
-LAMBDAS = (1.5, 2.0, 2.25, 2.5, 3.0)  # λ/mn of the scan (the default rule, the tooth depth: 2.35 seed, 2.25 A and B)
+LAMBDAS = (1.5, 2.0, 2.25, 2.5, 3.0)  # λ/mn of the scan (the default rule, the working depth 2ha*·mn: 2.0 on all three;
+# the rule before, the tooth depth: 2.35 seed, 2.25 A and B)
 COLUMNS = ("mean_k", "k_pp", "k_h1", "k_h2", "k_h3", "te_pp", "khb")
 
 
@@ -109,8 +110,8 @@ def variant_cycle(inp, g, op, kw, *, tip_cut=False, body="model", max_distance=N
     blocks = spd_tridiagonal_inverse(*k1) + spd_tridiagonal_inverse(*k2)
     dense = compact = None
     if body is not None:
-        bc = prep.fm.body if body == "model" else replace(prep.fm.body, decay=())
-        dense = body_flexibility(blocks, prep.grid.pair_offset, bc, max_distance)
+        bc = prep.fm.body if body == "model" else replace(prep.fm.body, decay=(), kernel=())
+        dense = body_flexibility(blocks, prep.grid.pair_offset, bc, max_distance, face=prep.grid.face)
         compact = compact_dense(dense, prep.potential)
     return solve_cycle(replace(prep, fm=fm, k1=k1, k2=k2, blocks=blocks, dense=dense, dense_compact=compact))
 
@@ -226,11 +227,14 @@ def main(argv=None) -> int:
             nb_rows.append(dict(pair=name, **row))
         # before: independent tooth pairs with the tip cut (the model before issue 12); "d1, cut":
         # the body coupling of main bfc8ee2; "after, FE sector": the default truncated as the FE is
-        lam_default = 2 * g.addendum_coefficient + g.tip_clearance_coefficient
+        lam_default = 2 * g.addendum_coefficient
+        lam_old = 2 * g.addendum_coefficient + g.tip_clearance_coefficient  # the rule before issue 12's fit
         fe_side = pair_influence(inp, g, args.points).pinion.n_side
-        for lab, opts in (("before", dict(tip_cut=True, body=None)), ("d1, cut", dict(tip_cut=True, body="d1")),
+        for lab, opts in (("before", dict(tip_cut=True, body=None, coupling_length=lam_old * g.normal_module)),
+                          ("d1, cut", dict(tip_cut=True, body="d1", coupling_length=lam_old * g.normal_module)),
                           ("after, FE sector", dict(max_distance=fe_side))):
-            rows.append(dict(pair=name, model=lab, lam_mn=lam_default,
+            rows.append(dict(pair=name, model=lab, lam_mn=opts.get("coupling_length", lam_default * g.normal_module)
+                             / g.normal_module,
                              **figures(variant_cycle(inp, g, op, kw, **opts), variant_cycle(inp_m, g, op, kw, **opts))))
         for lam in (None,) + tuple(args.lambdas):
             c = None if lam is None else lam * g.normal_module
@@ -274,7 +278,8 @@ def main(argv=None) -> int:
     if cost:
         print(f"\nλ scan cost (KHβ, squared relative difference, on {args.fit}; TE p-p and mean k hardly move with λ):",
               {k: round(v, 4) for k, v in cost.items()}, "-> best λ/mn =", best,
-              "(the default rule: the tooth depth, 2.35 mn on the seed, 2.25 mn on A and B)")
+              "(the default rule: the working depth 2ha*·mn = 2.0 mn on all three pairs; the old rule, the tooth depth "
+              "(2ha* + c*)·mn, is 2.35 mn on the seed and 2.25 mn on A and B)")
     return 0
 
 

@@ -57,11 +57,11 @@ def main() -> None:
               + "".join(f"{x:>13.4e}" for x in h))
 
     print("\nmodel sensitivity (24 positions, 40 points):")
-    h_tooth = (2 * g.addendum_coefficient + g.tip_clearance_coefficient) * g.normal_module
+    h_work = 2 * g.addendum_coefficient * g.normal_module
     cases = [("potential_energy, λ = 0 (thin slices)", dict(coupling_length=0.0)),
-             ("potential_energy, λ = ½ tooth depth", dict(coupling_length=0.5 * h_tooth)),
-             ("potential_energy, λ = tooth depth (default)", dict()),
-             ("potential_energy, λ = 2 tooth depths", dict(coupling_length=2 * h_tooth)),
+             ("potential_energy, λ = ½ working depth", dict(coupling_length=0.5 * h_work)),
+             ("potential_energy, λ = working depth (default)", dict()),
+             ("potential_energy, λ = 2 working depths", dict(coupling_length=2 * h_work)),
              ("potential_energy, Hertz iterated", dict(hertz="iterated")),
              ("iso6336 constant stiffness", dict(model="iso6336"))]
     print(f"{'case':<46}{'mean k [N/m]':>15}{'p-p k [N/m]':>14}{'TE p-p [µm]':>13}")

@@ -187,7 +187,9 @@ def test_friction_loop_computes_the_multipliers_of_the_converged_iterate_once(se
         return orig(self, *a, **k)
 
     monkeypatch.setattr(P.PeriodicProblem, "_floquet", counting)
-    res = friction_loop(m, ctx, n_intervals=24, degree=3)
+    # tol 1e-5: the first update's residual is 1.0e-4 on the seed since issue 12's stiffness (it
+    # sat just below the default 1e-4, one iteration); the test needs a loop of >= 2 iterations
+    res = friction_loop(m, ctx, n_intervals=24, degree=3, tol=1e-5)
     assert res.iterations >= 2 and n == [1]
     # the same multipliers as a full solve with the converged terms from the same guess
     direct = P.periodic_solution(m, res.friction, n_intervals=24, degree=3, guess=res.solution, direct=True)

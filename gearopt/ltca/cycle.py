@@ -599,7 +599,7 @@ def mesh_cycle(inp, geom, op, *, n_positions: int = 24, n_points: int = 40, load
     "fast" (exact active set, :mod:`gearopt.ltca.active_set`) | "clarabel" (interior point, direct)
     | "cvxpy" (the reference); ``separations``: see
     :func:`prepare_cycle`; ``hertz``: "linearised" | "iterated" (:class:`FlexibilityModel`);
-    ``coupling_length`` λ [m] of the face coupling (None: the tooth depth).
+    ``coupling_length`` λ [m] of the face coupling (None: the working depth 2ha*·mn).
     """
     from gearopt.ltca.qp import SOLVERS
 

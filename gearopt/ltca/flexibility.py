@@ -288,11 +288,15 @@ class FlexibilityModel:
         bodies (``"potential_energy"``, ``[ltca] body_coupling = true``, the default), or None
         (independent tooth pairs: F is block diagonal over the pairs).
     coupling_length : λ of the face coupling [m]; None -> ``[ltca] face_coupling_length_mm`` of the
-        input if given, else for "potential_energy" the whole tooth
-        depth (2ha* + c*)·mn, for "iso6336" 0 (ISO's uncoupled constant stiffness);
-        an engineering estimate from the deflection profile of a cantilever plate under a point
-        load at its free edge (it falls to ~½ at one plate length from the load). 0 -> uncoupled
-        thin slices.
+        input if given, else for "potential_energy" the working depth 2ha*·mn, for "iso6336" 0
+        (ISO's uncoupled constant stiffness). Its scale comes from the deflection profile of a
+        cantilever plate under a point load at its free edge (it falls to ~½ at one plate length
+        from the load); the value was fitted to the 3-D FE (:mod:`gearopt.fe`) on KHβ under a
+        misalignment of the mn 4, 23/67 pair (λ/mn 1.5 … 3 scanned: best 2.0) and checked on the seed
+        pair and mn 8 17/103, which it was not fitted to (KHβ +1.1 % and +1.2 % of the FE's;
+        ``studies/fe_calibration.py``); 2ha*·mn is 2.0 mn on all three (ha* = 1; other ha* are
+        not checked). The rule before issue 12 was the whole tooth depth (2ha* + c*)·mn.
+        0 -> uncoupled thin slices.
     tip_cut : cut the face coupling of a tooth where a contact line leaves it over its tip
         (:func:`tooth_material`; the model of issues 11–12, kept for the comparison with the FE in
         ``studies/fe_calibration.py``). False (default): the chain runs over the whole face (module
@@ -331,7 +335,7 @@ def flexibility_model(inp, geom, op=None, *, model: str = "potential_energy", he
     if coupling_length is None:
         # the ISO model is ISO's own assumption, a constant stiffness per unit face width, uncoupled
         coupling_length = 0.0 if model == "iso6336" else (
-            (2 * geom.addendum_coefficient + geom.tip_clearance_coefficient) * geom.normal_module)
+            2 * geom.addendum_coefficient * geom.normal_module)
     if not (coupling_length >= 0 and math.isfinite(coupling_length)):
         raise InputError("coupling_length", coupling_length, "a length >= 0", "m")
     iso_k = 0.0

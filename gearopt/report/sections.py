@@ -88,7 +88,7 @@ def models_table(study) -> pd.DataFrame:
     if "ltca" in stages:
         lam = _get(b, "ltca.face_coupling_length_mm")
         rows.append(("ltca", "loaded TCA as a convex QP (gearopt.ltca, Clarabel); face coupling length "
-                             + (f"{lam} mm" if lam is not None else "= tooth depth (default)"),
+                             + (f"{lam} mm" if lam is not None else "= working depth 2ha*·mn (default)"),
                      f"{r.get('n_positions')} positions per mesh period, {r.get('n_points')} points per contact line"))
     if "friction" in stages:
         rows.append(("friction", f"friction law {r.get('friction_law')} (gearopt.friction) over the LTCA loads", ""))
