@@ -110,8 +110,8 @@ def variant_cycle(inp, g, op, kw, *, tip_cut=False, body="model", max_distance=N
     blocks = spd_tridiagonal_inverse(*k1) + spd_tridiagonal_inverse(*k2)
     dense = compact = None
     if body is not None:
-        bc = prep.fm.body if body == "model" else replace(prep.fm.body, decay=(), kernel=())
-        dense = body_flexibility(blocks, prep.grid.pair_offset, bc, max_distance, face=prep.grid.face)
+        bc = prep.fm.body if body == "model" else replace(prep.fm.body, decay=())
+        dense = body_flexibility(blocks, prep.grid.pair_offset, bc, max_distance)
         compact = compact_dense(dense, prep.potential)
     return solve_cycle(replace(prep, fm=fm, k1=k1, k2=k2, blocks=blocks, dense=dense, dense_compact=compact))
 

@@ -104,25 +104,6 @@ def test_body_coupling_of_the_seed_pair_and_its_assembly():
                         / (math.pi * E) * math.log(math.sin(2 * math.pi / z) / math.sin(math.pi / z)) for z in g.teeth)
     np.testing.assert_allclose(F[:, :m, 2 * m:], c2 + bc.common, rtol=1e-12)
     assert 0 < c2 < bc.cross
-    # along the face (the grid's face positions): the rigid twist uniform, the local term with the
-    # Cerruti kernel [(1 − ν) + ν s²/r²]/r normalised to a face mean of 1 (module docstring)
-    w = (np.arange(m) + 0.5) * g.effective_face_width / m
-    Fw = body_flexibility(blocks, np.array([0, 1, 2]), bc, face=w)
-    for d, sl in ((1, np.s_[m:2 * m]), (2, np.s_[2 * m:])):
-        blk = bc.cross_block(d, w)
-        np.testing.assert_allclose(Fw[:, :m, sl], np.broadcast_to(blk + bc.common, (G_, m, m)), rtol=1e-12)
-        assert blk.mean() == pytest.approx(float(bc.cross_at(d)), rel=1e-12)
-        np.testing.assert_allclose(blk, blk.T, rtol=1e-14)
-        assert np.all(np.diff(blk[0]) < 0)          # falls with the axial distance from the load
-    # one entry by hand: pinion + gear, each twist + local·k(Δw)/mean k
-    i, j = 0, m - 1
-    by_hand = 0.0
-    for (tw, lo, _), z, sec in zip(bc.parts, g.teeth, fm.sections):
-        s = 2 * sec.root_radius * math.sin(math.pi / z)
-        dw = np.abs(w[:, None] - w[None, :])
-        k = ((1 - NU) + NU * s**2 / (s**2 + dw**2)) / np.sqrt(s**2 + dw**2)
-        by_hand += IN_PLANE_3D * (tw + lo * k[i, j] / k.mean())
-    assert bc.cross_block(1, w)[i, j] == pytest.approx(by_hand, rel=1e-12)
     # truncated to the nearest neighbours (as an FE sector with n_side 1): teeth 0 and 2 uncoupled
     Ft = body_flexibility(blocks, np.array([0, 1, 2]), bc, max_distance=1)
     assert np.all(Ft[:, :m, 2 * m:] == 0.0)

@@ -36,20 +36,16 @@ width b, base helix angle βb, E, ν, G = E/(2(1 + ν)):
    the chord of d pitches, ln(2 sin(dπ/z)) (:meth:`BodyCoupling.cross_at`); the 2-D FE decays so
    (3.58 / 3.24 / 3.01 for d = 1, 2, 3 on z = 48, in units of 1/E per unit face width: the drops
    are 2(1 − ν²)/(π E)·Δln within a few %; test in ``tests/test_body_coupling.py``). The rigid
-   twist is the same for every d.
-
-   **Along the face** (:meth:`BodyCoupling.cross_block`) the rigid twist is uniform, and the
-   local term is distributed as the surface displacement of an elastic half-space under a
-   tangential point force (Cerruti; Johnson, Contact Mechanics, §3.2, eq. 3.87a at the surface):
-   u ∝ [(1 − ν) + ν s²/r²] / r, r = √(s² + Δw²), with s = 2 rf sin(dπ/z) the chord to the other
-   tooth along the force and Δw the axial distance of the two points. Integrated along an infinite
-   face this is the half-plane's ln(1/s) above (the same factor 2(1 − ν²)/(π E)), so the kernel is
-   normalised to a mean of 1 over the face grid: a load spread over the face gives the face-mean
-   value the 2-D fit and :data:`IN_PLANE_3D` were made on, and no new constant enters. Checked
-   against the 3-D FE (not fitted): with the teeth beyond the FE sector uncoupled as in the FE,
-   the loaded TE p-p of the seed pair, mn 4 23/67 and mn 8 17/103 moves from −8.6 / −0.6 / −5.3 %
-   (uniform along the face) to +0.3 / −1.0 / +2.7 % of the FE's (``studies/fe_calibration.py``,
-   "after, FE sector"). The 3-D FE of the same body (the seed pinion as a
+   twist is the same for every d. In 3-D (the FE with teeth ±2 coupled, ``MeshSpec.n_side`` 2,
+   not fitted to) the ratio of the teeth ±2's mean response to the teeth ±1's is 0.890 / 0.924
+   (seed pinion / gear), 0.874 / 0.902 (mn 4, 23/67), 0.864 / 0.921 (mn 8, 17/103); this rule
+   (with the plate term below) gives 0.907 / 0.942, 0.888 / 0.909, 0.890 / 0.933: 1–3 % high.
+   The term is uniform over the points of two teeth (rank one per pair of teeth): a kernel along
+   the face for the local part, the surface displacement of a half-space under a tangential
+   point force (Cerruti; Johnson, Contact Mechanics, §3.2: [(1 − ν) + ν s²/r²]/r, normalised to
+   the face mean), was tried and moved the mn 8, 17/103 pair's loaded TE p-p from −6 % to +14 % of
+   the FE's with teeth ±2 coupled (seed −1 → −3 %, A +3.0 → +2.5 %): not adopted. The 3-D FE of the
+   same body (the seed pinion as a
    spur gear, ``MeshSpec()`` ring) reads 1.064 × the 2-D value (free face ends, depth read-out):
    the factor :data:`IN_PLANE_3D`.
 2. **Out-of-plane (plate) bending of the blank** by the axial component F sin βb of the normal
@@ -104,36 +100,15 @@ class BodyCoupling:
     common: float
     parts: tuple = ()
     decay: tuple = ()
-    kernel: tuple = ()  # per gear (z, rf [m], ν, IN_PLANE_3D · local at d = 1 [m/N]): the Cerruti kernel's data
 
     def cross_at(self, d) -> np.ndarray:
         """c_x,Σ(d) [m/N] between points on two teeth d = 1, 2, … pitches apart (array of any shape;
-        d = 0 -> 0), the mean over the face: the d = 1 value less Σ decay · ln(sin(dπ/z)/sin(π/z))
-        (module docstring, term 1)."""
+        d = 0 -> 0): the d = 1 value less Σ decay · ln(sin(dπ/z)/sin(π/z)) (module docstring, term 1)."""
         d = np.asarray(d)
         out = np.where(d > 0, self.cross, 0.0)
         for z, f in self.decay:
             dd = np.clip(d, 1, None)
             out = out - np.where(d > 0, f * np.log(np.abs(np.sin(dd * math.pi / z)) / math.sin(math.pi / z)), 0.0)
-        return out
-
-    def cross_block(self, d: int, face) -> np.ndarray:
-        """c_x,Σ(d) between the points at the face positions ``face`` (m,) [m] of two teeth d ≥ 1
-        pitches apart, (m, m) [m/N]: the rigid twist uniform, the local term with the Cerruti
-        kernel normalised to a face mean of 1 (module docstring, term 1); its mean is
-        :meth:`cross_at` (d). Without ``kernel`` (or ``face`` None) uniform."""
-        c = float(self.cross_at(d))
-        if face is None or not self.kernel:
-            return np.full((1, 1) if face is None else (len(face), len(face)), c)
-        w = np.asarray(face, dtype=float)
-        dw = np.abs(w[:, None] - w[None, :])
-        out = np.full(dw.shape, c)
-        for (z, rf, nu, local1), (_, f) in zip(self.kernel, self.decay):
-            local = local1 - f * math.log(abs(math.sin(d * math.pi / z)) / math.sin(math.pi / z))
-            s = 2 * rf * abs(math.sin(d * math.pi / z))
-            r = np.sqrt(s**2 + dw**2)
-            k = ((1 - nu) + nu * s**2 / r**2) / r
-            out += local * (k / k.mean() - 1.0)
         return out
 
 
@@ -162,7 +137,7 @@ def body_coupling(geom, sections) -> BodyCoupling:
     (the clamp radius ri = rf / hfi, the one Sainsot's term uses)."""
     b = geom.effective_face_width
     bb = geom.base_helix_angle
-    parts, decay, kernel, cross, common = [], [], [], 0.0, 0.0
+    parts, decay, cross, common = [], [], 0.0, 0.0
     cb2 = math.cos(bb) ** 2
     for z, s in zip(geom.teeth, sections):
         tw, lo = inplane_body_coupling(int(z), s.base_radius, s.root_radius, s.root_radius / s.hfi, b, bb,
@@ -172,35 +147,22 @@ def body_coupling(geom, sections) -> BodyCoupling:
         cross += IN_PLANE_3D * (tw + lo)
         common += pl
         decay.append((int(z), IN_PLANE_3D * cb2 / b * 2 * (1 - s.poisson_ratio**2) / (math.pi * s.youngs_modulus)))
-        kernel.append((int(z), float(s.root_radius), float(s.poisson_ratio), IN_PLANE_3D * lo))
-    return BodyCoupling(cross=float(cross), common=float(common), parts=tuple(parts), decay=tuple(decay),
-                        kernel=tuple(kernel))
+    return BodyCoupling(cross=float(cross), common=float(common), parts=tuple(parts), decay=tuple(decay))
 
 
-def body_flexibility(blocks, pair_offset, coupling: BodyCoupling, max_distance: int | None = None,
-                     face=None) -> np.ndarray:
+def body_flexibility(blocks, pair_offset, coupling: BodyCoupling, max_distance: int | None = None) -> np.ndarray:
     """Dense F_struct (n_pos, N, N) [m/N], N = n_pairs · n_pts (pair-major), from the per-pair
-    slice blocks (n_pos, n_pairs, n_pts, n_pts) [m/N]: blockdiag + c_x(d) between the points of
-    two pairs d teeth apart (:meth:`BodyCoupling.cross_block` at the grid's face positions ``face``
-    (n_pts,) [m]; None: uniform, the face mean) + c_p everywhere. ``max_distance``: teeth more
-    than that many pitches apart uncoupled (no c_x, no c_p), as in an FE referee whose sector
-    couples only that many neighbours (``studies/fe_calibration.py``); None (the model): all coupled."""
+    slice blocks (n_pos, n_pairs, n_pts, n_pts) [m/N]: blockdiag + c_x(d) (J − blockdiag J) + c_p J.
+    ``max_distance``: teeth more than that many pitches apart uncoupled (no c_x, no c_p), as in an
+    FE referee whose sector couples only that many neighbours (``studies/fe_calibration.py``);
+    None (the model): all coupled."""
     G, nb, m = blocks.shape[:3]
     off = np.asarray(pair_offset)
-    F = np.empty((G, nb * m, nb * m))
-    memo = {}
-    for a in range(nb):
-        for b in range(nb):
-            d = abs(int(off[a]) - int(off[b]))
-            if max_distance is not None and d > max_distance:
-                c = 0.0
-            elif d == 0:
-                c = coupling.common
-            else:
-                if d not in memo:
-                    memo[d] = coupling.cross_block(d, face) + coupling.common
-                c = memo[d]
-            F[:, a * m:(a + 1) * m, b * m:(b + 1) * m] = c
+    d = np.abs(off[:, None] - off[None, :])
+    c = coupling.cross_at(d) + coupling.common
+    if max_distance is not None:
+        c = np.where(d > max_distance, 0.0, c)
+    F = np.broadcast_to(np.repeat(np.repeat(c, m, axis=0), m, axis=1), (G, nb * m, nb * m)).copy()
     for j in range(nb):
         F[:, j * m:(j + 1) * m, j * m:(j + 1) * m] += blocks[:, j]
     return F

@@ -72,7 +72,7 @@ def compute(inp, geom, op, grid, model: str, hertz: str, coupling_length, load):
     if model == "potential_energy" and getattr(fm, "body", None) is not None:  # teeth coupled through the bodies
         from gearopt.ltca.body_coupling import body_flexibility
 
-        dense = body_flexibility(blocks, grid.pair_offset, fm.body, face=grid.face)
+        dense = body_flexibility(blocks, grid.pair_offset, fm.body)
     return fm, k1, k2, blocks, contact_geometry(fm, grid.roll), dense
 
 
