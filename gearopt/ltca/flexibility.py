@@ -25,8 +25,8 @@ The model is built in layers, each a pure vectorised function of arrays:
    clips the roll distance into the zone of action). Checked against the 3-D FE referee
    (:mod:`gearopt.fe`) on the seed pair, mn 4 23/67 and mn 8 17/103 by the stiffness of each tooth
    pair's contact line under a uniform approach (1ᵀB⁻¹1 of its block, 24 positions × 20 points):
-   slice/FE 0.92–1.37 on the short lines at the tooth corners (1–5 points) and 1.02–1.09 on the
-   others. The model of issues 11–12 cut the chain there instead (:func:`tooth_material`,
+   slice/FE 0.97–1.23 on the short lines at the tooth corners (1–5 points) and 0.96–1.08 on the
+   others (λ = 2ha*·mn). The model of issues 11–12 cut the chain there instead (:func:`tooth_material`,
    ``FlexibilityModel.tip_cut``): the short lines then read 0.33–0.70 of the FE, which made the
    loaded TE p-p 25–40 % off the FE's (``studies/fe_calibration.py`` prints both). The block of one
    tooth pair is F = K1⁻¹ + K2⁻¹ + H, with Ki the (SPD, tridiagonal) stiffness matrix of tooth i and
