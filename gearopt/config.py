@@ -164,6 +164,11 @@ class LtcaInput:
                                        "~/.cache/gearopt)")
     fe_refinement: float = key(1.0, gt=0, le=4,
                                doc="scale factor of the FE element counts (1 = the default mesh)")
+    fe_neighbour_teeth: int = key(2, kind=int, ge=1, le=4,
+                                  doc="model fe: teeth of the FE sector on each side of the loaded tooth, the tooth "
+                                      "distance up to which the FE couples the teeth of a gear; raised to the "
+                                      "LTCA grid's n_pairs − 1 (every two teeth in contact at once coupled; "
+                                      "studies/fe_neighbours.py)")
     body_coupling: bool = key(True, kind=bool,
                               doc="potential_energy model: couple the teeth of each gear through its body "
                                   "(blank twist, local body deformation, plate bending; gearopt.ltca.body_coupling); "

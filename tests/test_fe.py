@@ -87,8 +87,8 @@ def test_quadratic_hexes_reproduce_a_timoshenko_cantilever():
 
 @pytest.mark.parametrize("ring", [False, True])
 def test_sector_mesh_fills_the_sector_outline(bodies, ring):
-    """The summed element volumes equal b × the shoelace area of the transverse sector (three
-    tooth outlines, the radial cuts, the support arc), to the mesh's sampling of the outline; with
+    """The summed element volumes equal b × the shoelace area of the transverse sector (the
+    2 n_side + 1 tooth outlines, the radial cuts, the support arc), to the mesh's sampling of the outline; with
     the ring, plus the toothless annulus outside the sector (r_in to r_f), whose chords over the
     ring's angular columns (≤ RING_MAX_COLUMN = 22.5° each) lose at most RING_MAX_COLUMN²/6 of its
     area."""
@@ -101,12 +101,13 @@ def test_sector_mesh_fills_the_sector_outline(bodies, ring):
     sm = sector_mesh(bd.outline_x, bd.outline_y, bd.teeth, bd.face_width, bd.twist, bd.inner_radius, spec)
     vol = float(Basis(sm.mesh, ElementHex1()).dx.sum())
     tau = sm.pitch_angle
+    ns = spec.n_side
     xs, ys = [], []
-    for mt in (-1, 0, 1):
+    for mt in range(-ns, ns + 1):
         c, s = math.cos(-mt * tau), math.sin(-mt * tau)  # tooth m at +m τ clockwise from +y
         xs.append(c * bd.outline_x - s * bd.outline_y)
         ys.append(s * bd.outline_x + c * bd.outline_y)
-    arc = np.linspace(1.5 * tau, -1.5 * tau, 200)
+    arc = np.linspace((ns + 0.5) * tau, -(ns + 0.5) * tau, 200)
     X = np.concatenate(xs + [sm.inner_radius * np.sin(arc)])
     Y = np.concatenate(ys + [sm.inner_radius * np.cos(arc)])
     area = 0.5 * abs(np.dot(X, np.roll(Y, -1)) - np.dot(Y, np.roll(X, -1)))
@@ -117,7 +118,7 @@ def test_sector_mesh_fills_the_sector_outline(bodies, ring):
         return
     assert sm.inner_radius == bd.inner_radius  # the whole body down to the bore
     rf = float(np.hypot(bd.outline_x, bd.outline_y).min())
-    ann = 0.5 * (2 * math.pi - 3 * tau) * (rf**2 - sm.inner_radius**2)
+    ann = 0.5 * (2 * math.pi - (2 * ns + 1) * tau) * (rf**2 - sm.inner_radius**2)
     out = vol / bd.face_width - area  # the mesh's annulus outside the sector
     assert ann * (1 - RING_MAX_COLUMN**2 / 6) <= out <= ann * (1 + 1e-3)
 
@@ -155,18 +156,27 @@ def test_influence_is_reciprocal_and_decays_to_the_neighbours(coarse_influence):
     pi, _ = coarse_influence
     for fi in (pi.pinion, pi.gear):
         n = fi.rho.size * fi.z.size
-        A0 = fi.A[1].reshape(n, n)
-        # Maxwell–Betti up to the surface/depth offset of loads and responses
-        assert np.abs(A0 - A0.T).max() < 0.1 * np.abs(A0).max()
-        S = fi.S.reshape(3, n, n)
-        assert np.allclose(S[1], S[1].T) and np.allclose(S[0], S[2].T)
-        c = np.diag(S[1])
+        ns = fi.n_side
+        assert ns == 2 and fi.A.shape[0] == 2 * ns + 1
+        A = fi.A.reshape(2 * ns + 1, n, n)
+        # Maxwell–Betti up to the surface/depth offset of loads and responses: the loaded tooth's
+        # own block, and by rotational periodicity the influence of tooth 0 on tooth +d equals that
+        # of tooth −d on tooth 0 (A[+d] ≈ A[−d]ᵀ)
+        for d in range(ns + 1):
+            assert np.abs(A[ns + d] - A[ns - d].T).max() < 0.1 * np.abs(A[ns + d]).max(), d
+        S = fi.S.reshape(2 * ns + 1, n, n)
+        assert np.allclose(S[ns], S[ns].T)
+        assert all(np.allclose(S[ns - d], S[ns + d].T) for d in range(1, ns + 1))
+        c = np.diag(S[ns])
         assert np.all(c > 0)
         # higher on the flank is more compliant (bending), at mid face
         mid = fi.single_tooth()[:, fi.z.size // 2]
         assert np.all(np.diff(mid) > 0)
-        # the neighbours deflect, by less than the loaded tooth
-        assert 0 < np.abs(S[0]).max() < 0.3 * c.max() and 0 < np.abs(S[2]).max() < 0.3 * c.max()
+        # the neighbours deflect, by less than the loaded tooth, and the teeth ±2 less than ±1
+        near = [S[ns - 1].mean(), S[ns + 1].mean()]
+        far = [S[ns - 2].mean(), S[ns + 2].mean()]
+        assert 0 < np.abs(S[ns + 1]).max() < 0.3 * c.max() and 0 < np.abs(S[ns - 1]).max() < 0.3 * c.max()
+        assert 0 < min(far) and max(far) < min(near)
 
 
 def test_fe_ltca_against_the_slice_model_and_between_solvers(seed, coarse_influence):

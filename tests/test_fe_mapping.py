@@ -167,3 +167,71 @@ def test_dense_solve_on_the_potential_contacts_equals_the_full_system(setup):
         assert np.all(p[~prep.potential] == 0) and np.all(gap[~prep.potential] == 0)
         np.testing.assert_allclose(kt, tangent_stiffness(F[:, None], (p > 0).reshape(G, 1, N)),
                                    rtol=1e-6 if ip else 1e-10)
+
+
+def test_gear_matrix_couples_the_teeth_up_to_n_side_by_rotational_periodicity():
+    """A synthetic FlankInfluence (n_side 2, 2 roll × 2 face points, A[d] decaying with |d| and
+    not reciprocal): the mapped entry between points on teeth a and b is S[a − b] (the influence
+    of tooth 0 on tooth a − b; S[−d] = S[d]ᵀ), teeth more than n_side apart are uncoupled, and
+    the mapped matrix is symmetric."""
+    from gearopt.fe.influence import FlankInfluence
+    from gearopt.fe.ltca_fe import gear_matrix
+
+    ns = 2
+    rho, z = np.array([0.0, 1.0]), np.array([0.25, 0.75])
+    rng = np.random.default_rng(5)
+    A = np.stack([(10.0 - abs(d)) * (1 + 0.1 * rng.random((2, 2, 2, 2))) for d in range(-ns, ns + 1)])
+    fi = FlankInfluence(rho=rho, z=z, A=A, depth=np.ones(2), n_dofs=1, n_elements=1)
+    S = fi.S.reshape(2 * ns + 1, 4, 4)
+    assert all(np.allclose(S[ns - d], S[ns + d].T) for d in range(ns + 1))
+    teeth = np.array([[0, 1, 2, 3, 0, 3, -1]])
+    r = np.array([[0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0]])
+    zf = np.array([[0.25, 0.75, 0.25, 0.75, 0.75, 0.25, 0.25]])
+    F = gear_matrix(fi, r, zf, teeth)[0]
+    np.testing.assert_allclose(F, F.T, rtol=0, atol=1e-14)
+    flat = (r * 2 + (zf > 0.5)).astype(int)[0]  # the grid index (roll-major) of each point
+    for p in range(r.shape[1]):
+        for q in range(r.shape[1]):
+            d = teeth[0, p] - teeth[0, q]
+            ref = 0.0 if abs(d) > ns else S[d + ns, flat[p], flat[q]]
+            assert F[p, q] == pytest.approx(ref, abs=1e-12), (p, q)
+    assert F[0, 2] != 0 and F[0, 3] == 0 and F[1, 6] != 0 and F[3, 6] == 0  # |Δtooth| 2 coupled, 3 and 4 not
+
+
+def test_axial_load_patches_are_a_partition_of_unity_carrying_unit_force():
+    """gearopt.fe.influence.patch_axial: each case carries a unit force, and the cases of a grid of
+    spacing Δ together are a uniform line load, with and without the axial smoothing (the parts
+    beyond the face ends mirrored back): the summed density's cosine coefficients on [0, b]
+    (a complete basis there) vanish for k = 1 … 8, and its integral is 1; the cosines are even
+    about both face ends, so the mirroring leaves the integrands smooth and the Gauss rule exact
+    to round-off."""
+    from gearopt.fe.influence import patch_axial
+
+    b, n = 1.0, 10
+    dz = b / n
+    z = (np.arange(n) + 0.5) * dz
+    for w in (0.0, 0.05, 0.1, 0.23):
+        q, wt = patch_axial(z, dz, b, w)
+        np.testing.assert_allclose(wt.sum(axis=1), 1.0, rtol=1e-13)
+        assert np.all((q >= 0) & (q <= b))
+        assert wt.sum() * dz == pytest.approx(1.0, rel=1e-12)
+        for k in range(1, 9):
+            assert abs((wt * np.cos(k * np.pi * q / b)).sum() * dz) < 1e-6, (w, k)
+
+
+def test_fe_sector_holds_every_two_teeth_in_contact_at_once():
+    """gearopt.fe.ltca_fe.neighbour_teeth: the [ltca] fe_neighbour_teeth default is MeshSpec's; it
+    is raised to the grid's largest tooth distance (n_pairs − 1) and capped by the smaller gear's
+    teeth (the sector needs 2 n_side + 2)."""
+    from types import SimpleNamespace
+
+    from gearopt.config import LtcaInput
+    from gearopt.fe.ltca_fe import neighbour_teeth
+    from gearopt.fe.mesh3d import MeshSpec
+
+    assert LtcaInput().fe_neighbour_teeth == MeshSpec().n_side == 2
+    g = SimpleNamespace(teeth=np.array([23, 67]))
+    for offsets, ns, ref in (((0, 1, 2), 2, 2), ((0, 1), 2, 2), ((-1, 0, 1, 2), 2, 3), ((0, 1, 2, 3, 4), 1, 4),
+                             ((0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11), 2, 10)):
+        assert neighbour_teeth(g, SimpleNamespace(pair_offset=np.array(offsets)), ns) == ref
+    assert neighbour_teeth(SimpleNamespace(teeth=np.array([7, 30])), SimpleNamespace(pair_offset=np.arange(4)), 2) == 2

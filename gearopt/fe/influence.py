@@ -151,6 +151,33 @@ def mesh_surface_point(sm: SectorMesh, r, z, tooth: int = 0):
             + (1 - t) * u * P[:, ids[k, l + 1]] + t * u * P[:, ids[k + 1, l + 1]])
 
 
+def patch_axial(z, patch: float, face_width: float, smoothing: float = 0.0):
+    """Axial quadrature of the load cases: (points (n_w, k) [m], weights (n_w, k) [-], each row
+    summing to 1) of the load distribution along z of the case at each z_j: the box
+    |z − z_j| <= Δ/2 (Δ = ``patch``, the grid spacing: the segment the LTCA point stands for)
+    convolved with the hat 1 − |v|/w, |v| <= w (w = ``smoothing`` [m]; 0: the box alone), 3 Gauss
+    points per interval. On a grid of spacing Δ the boxes are a partition of unity, and so are
+    their convolutions with any kernel of unit integral: a load spread uniformly over the grid's
+    points is a uniform line load. The part of a case beyond a face end is mirrored back into the
+    face (for the end point of the grid, half a spacing from the end, the box needs none), so every
+    case carries its unit force."""
+    z = np.asarray(z, float)
+    gx, gw = _GP3
+    u, wu = 0.5 * patch * gx, gw / 2.0
+    if smoothing > 0:
+        v = np.concatenate([0.5 * smoothing * (gx - 1), 0.5 * smoothing * (gx + 1)])  # the hat's halves
+        wv = np.tile(gw, 2) / 2.0 * (1 - np.abs(v) / smoothing)
+        u, wu = (u[:, None] + v[None, :]).ravel(), (wu[:, None] * wv[None, :]).ravel()
+    elif smoothing < 0 or not math.isfinite(smoothing):
+        raise InputError("smoothing", smoothing, "a length >= 0", "m")
+    zq = z[:, None] + u[None, :]
+    zq = np.where(zq < 0, -zq, zq)
+    zq = np.where(zq > face_width, 2 * face_width - zq, zq)
+    if np.any(zq < 0) or np.any(zq > face_width):
+        raise InputError("patch", patch + 2 * smoothing, "a load patch shorter than the face width", "m")
+    return zq, np.ascontiguousarray(np.broadcast_to(wu, zq.shape))
+
+
 # ----------------------------------------------------------------------------------------------
 # solver
 
@@ -275,7 +302,8 @@ def _probes(vb, sm: SectorMesh, pts, what: str):
 
 
 def flank_influence(body: GearBody, rho, z, spec: MeshSpec = MeshSpec(), *, patch: float | None = None,
-                    block: int = 200, solver: str = "multifrontal") -> FlankInfluence:
+                    block: int = 200, solver: str = "multifrontal",
+                    smoothing: float = 0.0) -> FlankInfluence:
     """FE influence coefficients of ``body`` on the flank grid ``rho`` (n_r,) × ``z`` (n_w,) [m]
     (module docstring). ``patch``: side Δ of the load patches [m] (default the z spacing, or b/8
     for a single z). ``block``: right-hand sides per solve call (memory). ``solver``:
@@ -291,14 +319,14 @@ def flank_influence(body: GearBody, rho, z, spec: MeshSpec = MeshSpec(), *, patc
     # to the other gear's build) ran 10× slower than one thread: GEAROPT_BLAS_THREADS (default 1)
     w0, c0 = time.perf_counter(), time.process_time()
     with threadpool_limits(limits=blas_threads()):
-        fi = _flank_influence(body, rho, z, spec, patch, block, solver)
+        fi = _flank_influence(body, rho, z, spec, patch, block, solver, smoothing)
     # the CPU time of the build: on a shared machine the wall-clock stages include waiting
     fi.timings["total_s"] = time.perf_counter() - w0
     fi.timings["cpu_s"] = time.process_time() - c0
     return fi
 
 
-def _flank_influence(body, rho, z, spec, patch, block, solver):
+def _flank_influence(body, rho, z, spec, patch, block, solver, smoothing):
     from scipy import sparse
     from skfem import Basis, ElementHex1, ElementHex2, ElementVector
 
@@ -352,25 +380,26 @@ def _flank_influence(body, rho, z, spec, patch, block, solver):
     RR, ZZ = np.meshgrid(rho, z, indexing="ij")  # (n_r, n_w)
     lo_r = np.clip(RR - patch / 2, rho_lo, rho_hi)
     hi_r = np.clip(RR + patch / 2, rho_lo, rho_hi)
-    lo_z = np.clip(ZZ - patch / 2, 0.0, b)
-    hi_z = np.clip(ZZ + patch / 2, 0.0, b)
     qr = 0.5 * (lo_r + hi_r)[..., None, None] + 0.5 * (hi_r - lo_r)[..., None, None] * gx[:, None]
-    qz = 0.5 * (lo_z + hi_z)[..., None, None] + 0.5 * (hi_z - lo_z)[..., None, None] * gx[None, :]
-    qw = (gw[:, None] * gw[None, :] / 4.0) * np.ones(qr.shape)
+    zq1, wz1 = patch_axial(z, patch, b, smoothing)  # (n_w, k)
+    kz = zq1.shape[1]
+    qz = np.broadcast_to(zq1[None, :, None, :], (n_r, n_w, 3, kz))
+    qw = (gw[:, None] / 2.0) * wz1[None, :, None, :] * np.ones((n_r, 1, 1, 1))
     qr, qz = np.broadcast_arrays(qr, qz)
     n_load = n_r * n_w
-    rq = np.sqrt(rb**2 + qr**2).reshape(n_load, 9)
-    zq = qz.reshape(n_load, 9)
+    nqc = 3 * kz  # quadrature points per load case
+    rq = np.sqrt(rb**2 + qr**2).reshape(n_load, nqc)
+    zq = qz.reshape(n_load, nqc)
     _, n_c = flank_point(sm, rb, RR.ravel(), ZZ.ravel())  # (3, n_load) normal at the patch centres
     pts = mesh_surface_point(sm, rq.ravel(), zq.ravel())
     h_el = float(np.min(np.diff(sm.rows_r)))
-    nq = np.repeat(n_c, 9, axis=1)
+    nq = np.repeat(n_c, nqc, axis=1)
     pts = pts - nq * (1e-3 * h_el)  # just inside the mesh surface
     Pq = _probes(vb, sm, pts, "load patches")  # (3 n_q, N) rows c·n_q + q
     nqp = pts.shape[1]
     wq = qw.reshape(-1)
     # load vector of case j: Σ_q w_q (−n_j) · N(x_q)
-    rows = np.repeat(np.arange(n_load), 9)
+    rows = np.repeat(np.arange(n_load), nqc)
     F = None
     for c in range(3):
         Wc = sparse.csr_matrix((-(nq[c] * wq), (np.arange(nqp), rows)), shape=(nqp, n_load))

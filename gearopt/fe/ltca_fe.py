@@ -21,7 +21,11 @@ dρ/dz = +tan βb; on the LTCA grid s = roll_A + ... − w tan βb, so ρ1 = s f
 rises with w: the pinion's face position maps to z = b − w, the gear's to z = w (mirror symmetry
 of the tooth). Pair offset k (larger roll on the line of action) is the tooth ahead in rotation:
 for the driving pinion that is the neighbour the loaded flank faces (FE tooth −k), for the driven
-gear the other side (FE tooth +k). Teeth further apart than the sector's ``n_side`` are uncoupled.
+gear the other side (FE tooth +k). The influence between points on teeth a and b of a gear is the
+FE's influence of a load on tooth 0 on tooth a − b (rotational periodicity; by reciprocity that of
+tooth b − a on tooth 0, transposed, which the symmetric part S makes exact). Teeth further apart
+than the sector's ``n_side`` are uncoupled; :func:`fe_structural` sizes the sector so that no two
+teeth in contact at once are (:func:`neighbour_teeth`).
 """
 
 from __future__ import annotations
@@ -248,10 +252,25 @@ def _grid_digest(geom, grid, points) -> str:
     return h.hexdigest()
 
 
+def neighbour_teeth(geom, grid, n_side: int) -> int:
+    """The FE sector's teeth on each side of the loaded tooth for an LTCA grid: ``n_side`` (``[ltca]
+    fe_neighbour_teeth``), raised to the largest tooth distance between the grid's tooth pairs
+    (``grid.pair_offset``: n_pairs − 1, 2 for a total contact ratio up to 3) so that every two
+    teeth of a gear in contact at once are coupled (:func:`gear_matrix` uncouples teeth more than
+    n_side apart; a load on one tooth moves the teeth ±3 still by ~0.4 of its own deflection,
+    studies/fe_neighbours.py), and capped at (z − 2) // 2 of the smaller gear (the sector mesh
+    needs 2 n_side + 2 teeth)."""
+    k = np.asarray(grid.pair_offset, int)
+    need = int(k.max() - k.min()) if k.size else 0
+    cap = max(1, (int(min(geom.teeth)) - 2) // 2)
+    return int(min(max(int(n_side), need), cap))
+
+
 def fe_structural(inp, geom, grid, *, spec: MeshSpec | None = None, n_roll: int = DEFAULT_ROLL_POINTS,
                   cache_dir=None, mask=None, decouple: bool = True):
     """(F_struct (n_pos, N, N) [m/N], cache status) of the LTCA grid for the input's design: the
-    mesh is the default :class:`MeshSpec` scaled by ``[ltca] fe_refinement``, the cache folder
+    mesh is the default :class:`MeshSpec` with :func:`neighbour_teeth` of ``[ltca] fe_neighbour_teeth``
+    teeth on each side, scaled by ``[ltca] fe_refinement``, the cache folder
     ``[ltca] fe_cache_dir`` (else :func:`gearopt.fe.cache.cache_folder`'s default). With ``mask``
     (n_pos, n_pairs, n_pts) the points that are not potential contacts are decoupled
     (:func:`masked_structural`) unless ``decouple`` is False (then F is mapped on those points as
@@ -271,7 +290,8 @@ def fe_structural(inp, geom, grid, *, spec: MeshSpec | None = None, n_roll: int 
     lt = getattr(inp, "ltca", None)
     if spec is None:
         ref = float(getattr(lt, "fe_refinement", 1.0) or 1.0)
-        spec = MeshSpec() if ref == 1.0 else MeshSpec().refined(ref)
+        ns = neighbour_teeth(geom, grid, int(getattr(lt, "fe_neighbour_teeth", MeshSpec.n_side)))
+        spec = MeshSpec(n_side=ns) if ref == 1.0 else MeshSpec(n_side=ns).refined(ref)
     if cache_dir is None:
         cache_dir = getattr(lt, "fe_cache_dir", None)
     points = None

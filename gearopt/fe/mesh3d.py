@@ -43,7 +43,12 @@ RING_MAX_COLUMN = math.pi / 8  # the widest angular column of the ring outside t
 class MeshSpec:
     """Mesh density and extent of the sector model (all counts are element counts).
 
-    n_side : neighbour teeth on each side of the loaded tooth (>= 1).
+    n_side : neighbour teeth on each side of the loaded tooth (>= 1), and the tooth distance up to
+        which the FE-LTCA couples the teeth of a gear (:func:`gearopt.fe.ltca_fe.gear_matrix`). 2:
+        the helical pairs have up to 3 tooth pairs in contact, and a load on one tooth moves the
+        teeth ±2 by 0.49–0.61 of its own deflection (±1: 0.55–0.66); with 1 the seed pair's FE
+        loaded TE p-p was 55 % too large, with 3 instead of 2 the three pairs' mean k, k p-p,
+        TE p-p and KHβ change by < 0.5 % (studies/fe_neighbours.py).
     n_across : elements across the tooth thickness (even).
     n_height : elements up the tooth, from the root circle to the tip.
     n_body : elements from the support radius to the root circle.
@@ -64,7 +69,7 @@ class MeshSpec:
     ring_max_column : the widest angular column of the ring outside the sector [rad].
     """
 
-    n_side: int = 1
+    n_side: int = 2
     n_across: int = 4
     n_height: int = 8
     n_body: int = 6

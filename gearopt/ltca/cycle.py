@@ -221,7 +221,7 @@ def prepare_cycle(inp, geom, op, *, n_positions: int = 24, n_points: int = 40,
             "[ltca] model = 'fe' is experimental: per tooth it agrees with the 2-D FE referee within ~2.5 %, and the "
             "default slice model (with its body coupling, fitted partly to this FE) within 2 % in mean mesh "
             "stiffness and KHβ on three pairs, but their loaded TE p-p differ by 25–40 %, the point compliance "
-            "changes by up to 2.4–2.8 % (tooth tip) when the mesh is refined ×2 along the face, and teeth more than one pitch apart are not coupled (README 'Stiffness models')"), stacklevel=2)
+            "changes by up to 2.4–2.8 % (tooth tip) when the mesh is refined ×2 along the face (README 'Stiffness models')"), stacklevel=2)
 
         # the solves take each position's potential contacts only (compact_dense below): no need to
         # decouple the other points in a copy of the kept F
