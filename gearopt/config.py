@@ -172,7 +172,7 @@ class LtcaInput:
     body_coupling: bool = key(True, kind=bool,
                               doc="potential_energy model: couple the teeth of each gear through its body "
                                   "(blank twist, local body deformation, plate bending; gearopt.ltca.body_coupling); "
-                                  "false = independent tooth pairs (the model before issue 12)")
+                                  "false = independent tooth pairs (no body coupling)")
 
 
 def _default_lubricant() -> LubricantInput:

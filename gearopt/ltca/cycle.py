@@ -219,8 +219,8 @@ def prepare_cycle(inp, geom, op, *, n_positions: int = 24, n_points: int = 40,
 
         warnings.warn(ExperimentalModelWarning(
             "[ltca] model = 'fe' is experimental: per tooth it agrees with the 2-D FE referee within ~2.5 %, and the "
-            "default slice model (with its body coupling, fitted partly to this FE) within 2 % in mean mesh "
-            "stiffness and KHβ on three pairs, but their loaded TE p-p differ by 25–40 %, the point compliance "
+            "default slice model (with its body coupling and λ, fitted partly to this FE) within 3.5 % in mean mesh "
+            "stiffness, 6 % in loaded TE p-p, 9 % in k p-p and 1 % in KHβ on three pairs, and the point compliance "
             "changes by up to 2.4–2.8 % (tooth tip) when the mesh is refined ×2 along the face (README 'Stiffness models')"), stacklevel=2)
 
         # the solves take each position's potential contacts only (compact_dense below): no need to

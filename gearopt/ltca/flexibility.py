@@ -27,8 +27,10 @@ The model is built in layers, each a pure vectorised function of arrays:
    pair's contact line under a uniform approach (1ᵀB⁻¹1 of its block, 24 positions × 20 points):
    slice/FE 0.97–1.23 on the short lines at the tooth corners (1–5 points) and 0.96–1.08 on the
    others (λ = 2ha*·mn). The model of issues 11–12 cut the chain there instead (:func:`tooth_material`,
-   ``FlexibilityModel.tip_cut``): the short lines then read 0.33–0.70 of the FE, which made the
-   loaded TE p-p 25–40 % off the FE's (``studies/fe_calibration.py`` prints both). The block of one
+   ``FlexibilityModel.tip_cut``): the short lines then read 0.33–0.70 of the FE, and that model
+   (with the nearest neighbours' body coupling for all teeth) had a loaded TE p-p +16 / +26 / +38 %
+   off the FE's with teeth ±2 coupled, against −0.9 / +3.0 / −5.8 % now
+   (``studies/fe_calibration.py`` prints both). The block of one
    tooth pair is F = K1⁻¹ + K2⁻¹ + H, with Ki the (SPD, tridiagonal) stiffness matrix of tooth i and
    H the diagonal Hertz compliance, so F is symmetric positive definite, and a uniform line load
    gives exactly the thin-slice deflection (the coupling only redistributes non-uniform loads).
