@@ -154,8 +154,8 @@ class LtcaInput:
     face_coupling_length: float | None = key(toml="face_coupling_length_mm", unit="mm", scale=MM, ge=0, le=1000,
                                              optional=True,
                                              doc="λ of the Pasternak coupling along the face (a point load's "
-                                                 "influence decays as exp(−Δw/λ)); default the tooth depth "
-                                                 "(2ha* + c*)·mn; 0 = independent thin slices")
+                                                 "influence decays as exp(−Δw/λ)); default the working depth "
+                                                 "2ha*·mn (fitted to the FE, issue 12); 0 = independent thin slices")
     model: str = key("potential_energy", kind=str, choices=("potential_energy", "iso6336", "fe"),
                      doc="tooth stiffness model of the LTCA: potential_energy (slice model), iso6336, or fe "
                          "(3-D finite-element influence coefficients, cached per macro-geometry; gearopt.fe)")
@@ -164,10 +164,15 @@ class LtcaInput:
                                        "~/.cache/gearopt)")
     fe_refinement: float = key(1.0, gt=0, le=4,
                                doc="scale factor of the FE element counts (1 = the default mesh)")
+    fe_neighbour_teeth: int = key(2, kind=int, ge=1, le=4,
+                                  doc="model fe: teeth of the FE sector on each side of the loaded tooth, the tooth "
+                                      "distance up to which the FE couples the teeth of a gear; raised to the "
+                                      "LTCA grid's n_pairs − 1 (every two teeth in contact at once coupled; "
+                                      "studies/fe_neighbours.py)")
     body_coupling: bool = key(True, kind=bool,
                               doc="potential_energy model: couple the teeth of each gear through its body "
                                   "(blank twist, local body deformation, plate bending; gearopt.ltca.body_coupling); "
-                                  "false = independent tooth pairs (the model before issue 12)")
+                                  "false = independent tooth pairs (no body coupling)")
 
 
 def _default_lubricant() -> LubricantInput:
