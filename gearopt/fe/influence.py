@@ -308,7 +308,11 @@ def flank_influence(body: GearBody, rho, z, spec: MeshSpec = MeshSpec(), *, patc
     (module docstring). ``patch``: side Δ of the load patches [m] (default the z spacing, or b/8
     for a single z). ``block``: right-hand sides per solve call (memory). ``solver``:
     "multifrontal" (default, :class:`_Factor`) or "sparse" (PARDISO if installed, else SuperLU;
-    the same result to round-off, kept as the independent check)."""
+    the same result to round-off, kept as the independent check). ``smoothing``: half-width [m]
+    of the hat the load cases are convolved with along the face (:func:`patch_axial`); 0, the
+    model's: the box of the patch alone (a smoothing of 1 mn converges the point compliance along
+    the face but changes the model — seed KHβ +0.8 % — by more than the face mesh's
+    discretisation does; studies/fe_convergence.py --smoothing-mn)."""
     if solver not in ("multifrontal", "sparse"):
         raise InputError("solver", solver, "'multifrontal' or 'sparse'")
     from threadpoolctl import threadpool_limits
