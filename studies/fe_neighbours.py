@@ -42,6 +42,8 @@ def main(argv=None) -> int:
     ap.add_argument("--sides", nargs="+", type=int, default=[1, 2, 3])
     ap.add_argument("--points", type=int, default=20)
     ap.add_argument("--positions", type=int, default=24)
+    ap.add_argument("--spec", nargs="+", default=[], metavar="KEY=VALUE",
+                    help="other MeshSpec defaults (e.g. n_face=20): the LTCA figures on a refined mesh")
     args = ap.parse_args(argv)
     if args.cache_dir:
         os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
@@ -58,6 +60,16 @@ def main(argv=None) -> int:
 
     # the study sizes the sector itself: bypass the raise to the grid's n_pairs − 1
     ltca_fe.neighbour_teeth = lambda geom, grid, n_side: n_side
+    if args.spec:  # a MeshSpec with other defaults, for the FE-LTCA's own spec (fe_structural) too
+        base = MeshSpec
+        over = {k: type(getattr(base(), k))(v) for k, v in (a.split("=", 1) for a in args.spec)}
+
+        def MeshSpec(**kw):  # noqa: N802 - stands in for the class (plain MeshSpec instances: picklable)
+            return base(**{**over, **kw})
+
+        MeshSpec.n_side = over.get("n_side", base.n_side)
+        ltca_fe.MeshSpec = MeshSpec
+        print(f"mesh: {MeshSpec()}", flush=True)
     warnings.simplefilter("ignore", ExperimentalModelWarning)
     kw = dict(n_positions=args.positions, n_points=args.points)
     table = []
