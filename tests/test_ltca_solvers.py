@@ -298,3 +298,29 @@ if __name__ == "__main__":  # the figures of the solver cross-check: max relativ
         print(f"{c:22s} {'coupled' if b else 'independent':11s} " + "  ".join(
             f"{s}: " + " ".join(f"{k} {v:.1e}" for k, v in v_.items()) for s, v_ in d.items())
             + f"  ({time.perf_counter() - t0:.2f} s)")
+
+
+@pytest.mark.parametrize("name", ("modified", "helical_crowned_light", "seed"))
+def test_position_loop_equals_the_block_loop_on_one_block_per_position(name, monkeypatch):
+    """With one block per position (the dense F of the body-coupled model), the active set keeps
+    only the positions not converged yet (``_single_block_passes``): the same exchanges as the
+    general block loop, so the same loads, δ, gaps, sets and passes bit for bit; also from a warm
+    start, with the single-exchange safeguard forced, and when it stops unconverged."""
+    prep, P, _ = _case(name, body_coupling=True)
+    F = _flexibility(prep, P)
+    G = F.shape[0]
+    z, mask = prep.separation.reshape(G, 1, -1), prep.potential.reshape(G, 1, -1)
+    rng = np.random.default_rng(7)
+    runs = [({}, 3), ({"active": rng.uniform(size=z.shape) < 0.5}, 3), ({"active": mask}, 0),
+            ({"active": mask, "max_passes": 1}, 3)]
+    for i, (kw, safeguard) in enumerate(runs):
+        monkeypatch.setattr(act, "SAFEGUARD", safeguard)
+        out = []
+        for block_loop in (True, False):
+            monkeypatch.setattr(act, "_BLOCK_LOOP", block_loop)
+            out.append(act.active_set(F, z, mask, 1.3 * P, **kw))
+        a, b = out
+        for f in ("p", "delta", "gap", "contact", "tangent_stiffness", "passes", "converged"):
+            assert np.array_equal(getattr(a, f), getattr(b, f)), (i, f)
+        if name != "seed":  # unmodified flanks: all closed is the solution
+            assert a.converged.all() == (i != 3)  # one pass from all closed does not reach every set

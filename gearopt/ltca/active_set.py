@@ -129,7 +129,8 @@ def _block_solve(Fb, zb, Sb, hb=None):
     identity rows), so a pass over small contact patches solves small systems. ``hb`` (n, m): F
     is ``Fb + diag(hb)`` (the diagonal added here, no dense copy of the blocks)."""
     n, m = Sb.shape
-    k = int(Sb.sum(axis=1).max()) if n else 0
+    cnt = Sb.sum(axis=1)
+    k = int(cnt.max()) if n else 0
     if k == m:
         s = Sb.astype(float)
         M = Fb * (s[:, :, None] * s[:, None, :])  # s is 0/1: the same numbers as two scalings
@@ -138,18 +139,19 @@ def _block_solve(Fb, zb, Sb, hb=None):
     else:
         k = max(k, 1)
         order = np.argsort(~Sb, axis=1, kind="stable")[:, :k]  # the points of S first
-        r2 = np.arange(n)[:, None]
-        valid = Sb[r2, order]
-        s = valid.astype(float)
-        r = np.arange(n)[:, None, None]
-        M = Fb[r, order[:, :, None], order[:, None, :]]
-        M *= s[:, :, None]
-        M *= s[:, None, :]
-        j = np.arange(k)
-        M[:, j, j] += 1.0 - s if hb is None else (1.0 - s) + hb[r2, order] * s
-        Xc = np.linalg.solve(M, np.stack([s, s * zb[r2, order]], axis=-1))
-        X = np.zeros((n, m, 2))
-        X[np.arange(n)[:, None], order] = Xc * s[..., None]
+        s = (np.arange(k) < cnt[:, None]).astype(float)  # 1 on the points of S (they come first), 0 on the padding
+        flat = order + (np.arange(n) * m)[:, None]  # into (n·m): one flat gather instead of three index arrays
+        M = Fb.reshape(-1)[(flat * m)[:, :, None] + order[:, None, :]]
+        M *= s[:, :, None] * s[:, None, :]
+        M.reshape(n, k * k)[:, ::k + 1] += 1.0 - s if hb is None else (1.0 - s) + hb.reshape(-1)[flat] * s
+        R = np.empty((n, k, 2))
+        R[..., 0] = s
+        R[..., 1] = s * zb.reshape(-1)[flat]
+        Xc = np.linalg.solve(M, R)
+        Xc *= s[..., None]
+        X = np.zeros((n * m, 2))
+        X[flat] = Xc
+        X = X.reshape(n, m, 2)
     FX = Fb @ X
     if hb is not None:
         FX += hb[..., None] * X
@@ -211,6 +213,12 @@ def active_set(F, z, mask, load: float, *, active=None, tol: float = 1e-10, max_
         S[empty, flat[empty]] = True
         S = S.reshape(z.shape)
     zmin = np.where(mask, z, np.inf).min(axis=(1, 2))
+    n_pass = int(MAX_PASSES if max_passes is None else max_passes)
+    if nb == 1 and not _BLOCK_LOOP:  # one block per position (the dense F): positions leave as they converge
+        p, delta, lam, kt, passes, converged = _single_block_passes(F[:, 0], z[:, 0], mask[:, 0], S[:, 0],
+                                                                    None if hd is None else hd[:, 0], zmin,
+                                                                    load, tol, n_pass)
+        return _finish(F, hd, mask, S, p[:, None], delta, lam[:, None], kt, passes, converged, t0)
     U, V, FU, FV = (np.zeros_like(z) for _ in range(4))
     Ff, zf = F.reshape(-1, m, m), z.reshape(-1, m)
     hf = None if hd is None else hd.reshape(-1, m)
@@ -271,6 +279,11 @@ def active_set(F, z, mask, load: float, *, active=None, tol: float = 1e-10, max_
         dirty[:] = False
         dirty[t] = flip.any(axis=2)
         todo = todo[~ok]
+    return _finish(F, hd, mask, S, p, delta, lam, kt, passes, converged, t0)
+
+
+def _finish(F, hd, mask, S, p, delta, lam, kt, passes, converged, t0) -> ActiveSetSolution:
+    """The solution from the last pass of every position (loads clipped at 0 on a converged set)."""
     on = S & mask
     p = np.where(on & converged[:, None, None], np.maximum(p, 0.0), p)
     p = np.where(on, p, 0.0)
@@ -284,6 +297,74 @@ def active_set(F, z, mask, load: float, *, active=None, tol: float = 1e-10, max_
     return ActiveSetSolution(p=p, delta=delta, gap=gap, contact=contact, tangent_stiffness=kt, passes=passes,
                              converged=converged, solve_time=time.perf_counter() - t0,
                              status="solved" if converged.all() else "not converged")
+
+
+#: Solve single-block positions by the general block loop (tests compare the two; False = the
+#: position loop of :func:`_single_block_passes`).
+_BLOCK_LOOP = False
+
+
+def _single_block_passes(F, z, mask, S, hd, zmin, load: float, tol: float, n_pass: int):
+    """The passes of :func:`active_set` for one block per position (F (G, n, n), z, mask, S, hd
+    (G, n); S is updated in place): the same exchanges, but every array is kept for the positions
+    not converged yet only (with one block per position, a block is re-solved exactly when its
+    position is not converged), so a pass costs no gathers and scatters of the whole cycle.
+    Returns (p, δ, λ, 1ᵀu, passes, converged) of every position's last pass."""
+    G, n = z.shape
+    p, lam = np.zeros((G, n)), np.zeros((G, n))
+    delta, kt = np.zeros(G), np.zeros(G)
+    passes = np.zeros(G, dtype=int)
+    converged = np.zeros(G, dtype=bool)
+    idx = np.arange(G)
+    Fa, za, ma, ha, Sa, zm = F, z, mask, hd, S.copy(), zmin
+    best = np.full(G, np.iinfo(np.int64).max)
+    tries = np.full(G, SAFEGUARD)
+    tiny = np.finfo(float).tiny
+    for it in range(n_pass):
+        u, v, fu, fv = _block_solve(Fa, za, Sa, ha)
+        a = u.sum(axis=1)
+        d = (load + v.sum(axis=1)) / a
+        d2 = d[:, None]
+        pa = d2 * u - v
+        la = d2 * fu - fv + za - d2
+        scale = np.maximum(d - zm, tiny)[:, None]
+        bad = (Sa & (pa < -tol * load)) | (ma & ~Sa & (la < -tol * scale))
+        n_bad = bad.sum(axis=1)
+        ok = n_bad == 0
+        whole = idx.size == G
+        if whole:
+            p[:], lam[:], delta[:], kt[:] = pa, la, d, a
+            passes += 1
+        else:
+            p[idx], lam[idx], delta[idx], kt[idx] = pa, la, d, a
+            passes[idx] += 1
+        converged[idx[ok]] = True
+        if ok.all():
+            S[idx] = Sa
+            break
+        dec = n_bad < best
+        best = np.where(dec, n_bad, best)
+        tries = np.where(dec, SAFEGUARD, tries - 1)
+        single = ~dec & (tries < 0)
+        flip = bad
+        if single.any():  # Júdice–Pires: the infeasible index of largest number alone
+            flip = bad.copy()
+            fl = bad[single]
+            last = fl.shape[1] - 1 - np.argmax(fl[:, ::-1], axis=1)
+            one = np.zeros_like(fl)
+            one[np.arange(fl.shape[0]), last] = True
+            flip[single] = one
+        Sa = Sa ^ flip
+        S[idx] = Sa
+        if it == n_pass - 1:
+            break
+        keep = ~ok
+        if not keep.all():
+            idx = idx[keep]
+            Fa, za, ma, Sa, zm = F[idx], z[idx], mask[idx], Sa[keep], zmin[idx]
+            ha = None if hd is None else hd[idx]
+            best, tries = best[keep], tries[keep]
+    return p, delta, lam, kt, passes, converged
 
 
 def _neighbour_start(prev_contact, prev_mask, mask):

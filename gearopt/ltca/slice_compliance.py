@@ -141,3 +141,40 @@ def sainsot_foundation_compliance(root_radius, root_half_angle, hfi, base_radius
     uf = yL - hL * np.tan(a1) - root_radius
     r = uf / (2 * root_radius * th)
     return np.cos(a1) ** 2 / youngs_modulus * (L * r**2 + M * r + P * (1 + Q * np.tan(a1) ** 2))
+
+
+def point_compliance(tables: SliceTables, base_radius, half_angle_base, roll, youngs_modulus, poisson_ratio,
+                     root_radius, root_half_angle, hfi, plane_strain: bool = True):
+    """Total slice compliance per unit face width along the load [m²/N] and the half thickness at
+    the load point [m] of one tooth at roll distances ``roll`` [m], in one pass: the load point's
+    trigonometry is shared (with the Sainsot term and the half thickness). Equal, bit for bit, to
+    (:func:`gearopt.ltca.flexibility.tooth_compliance`, :func:`gearopt.ltca.flexibility.half_thickness`):
+    f (c_b + c_a + c_f) + c_s with f = 1 − ν² in plane strain (the same operations in the same
+    order, :func:`cantilever_compliance` and :func:`sainsot_foundation_compliance`)."""
+    E, nu = youngs_modulus, poisson_ratio
+    G = E / (2 * (1 + nu))
+    rb, a2 = base_radius, half_angle_base
+    roll = np.asarray(roll, dtype=float)
+    aL = a2 - roll / rb
+    sin_l, cos_l = np.sin(aL), np.cos(aL)
+    hL, yL = rb * sin_l + roll * cos_l, rb * cos_l - roll * sin_l  # load_point
+    # cantilever
+    ca, sa = cos_l, -sin_l
+    eL = np.clip(yL - tables.y0, 0.0, tables.eta[-1])
+    j0, j1, j2 = (np.interp(eL, tables.eta, tables.jb[k]) for k in range(3))
+    ja = np.interp(eL, tables.eta, tables.ja)
+    d = hL * sa
+    cb = (ca**2 * (eL**2 * j0 - 2 * eL * j1 + j2) - 2 * ca * d * (eL * j0 - j1) + d**2 * j0) / E
+    cs = 1.2 * ca**2 * ja / G
+    cx = sa**2 * ja / E
+    # Sainsot foundation
+    a1 = -aL
+    th = root_half_angle
+    A, B, C, D, Ec, Fc = SAINSOT_COEFFICIENTS.T
+    L, M, P, Q = A / th**2 + B * hfi**2 + C * hfi / th + D / th + Ec * hfi + Fc
+    t1 = np.tan(a1)
+    uf = yL - hL * t1 - root_radius
+    r = uf / (2 * root_radius * th)
+    cf = np.cos(a1) ** 2 / E * (L * r**2 + M * r + P * (1 + Q * t1 ** 2))
+    f = (1 - nu**2) if plane_strain else 1.0
+    return f * (cb + cx + cf) + cs, hL

@@ -24,14 +24,16 @@ def spd_tridiagonal_inverse(diag, off) -> np.ndarray:
     n = d.shape[-1]
     ld = np.empty_like(d)
     lo = np.empty_like(o)
-    piv = d[..., 0]
-    for i in range(n):  # Cholesky: l_{i,i-1} = o_{i-1} / l_{i-1,i-1}, l_ii = √(d_i − l_{i,i-1}²)
-        if i:
-            lo[..., i - 1] = o[..., i - 1] / ld[..., i - 1]
-            piv = d[..., i] - lo[..., i - 1] ** 2
-        if not np.all(piv > 0):
-            raise np.linalg.LinAlgError("tridiagonal matrix not positive definite")
-        ld[..., i] = np.sqrt(piv)
+    pv = np.empty_like(d)  # the pivots d_i − l_{i,i−1}², checked once after the recurrence
+    pv[..., 0] = d[..., 0]
+    with np.errstate(invalid="ignore", divide="ignore"):  # a pivot <= 0 propagates as NaN/inf: refused below
+        for i in range(n):  # Cholesky: l_{i,i-1} = o_{i-1} / l_{i-1,i-1}, l_ii = √(d_i − l_{i,i-1}²)
+            if i:
+                np.divide(o[..., i - 1], ld[..., i - 1], out=lo[..., i - 1])
+                np.subtract(d[..., i], lo[..., i - 1] ** 2, out=pv[..., i])
+            np.sqrt(pv[..., i], out=ld[..., i])
+    if not np.all(pv > 0):
+        raise np.linalg.LinAlgError("tridiagonal matrix not positive definite")
     c = np.moveaxis(-lo / ld[..., 1:], -1, 0)[..., None]  # (n − 1, ..., 1): −l_{i,i−1} / l_ii
     inv_ld = 1.0 / ld
     X = np.zeros((n,) + d.shape)  # X[i] = row i of L⁻¹ (..., n): contiguous rows for the recurrence
@@ -41,3 +43,12 @@ def spd_tridiagonal_inverse(diag, off) -> np.ndarray:
         X[i, ..., i] = inv_ld[..., i]
     Xb = np.moveaxis(X, 0, -2)  # (..., n, n) = L⁻¹
     return np.swapaxes(Xb, -1, -2) @ Xb
+
+
+def compliance_blocks(k1, k2) -> np.ndarray:
+    """K1⁻¹ + K2⁻¹ (..., n, n) [m/N] of the two teeth's tridiagonal stiffnesses ``k1``, ``k2``
+    ((diag, off) each, the same shapes): both inverses in one batched call of
+    :func:`spd_tridiagonal_inverse` (the recurrence's steps are shared)."""
+    (d1, o1), (d2, o2) = k1, k2
+    inv = spd_tridiagonal_inverse(np.stack([d1, d2]), np.stack([o1, o2]))
+    return inv[0] + inv[1]
