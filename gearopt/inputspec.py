@@ -119,10 +119,15 @@ def _describe_bounds(m: dict, kind) -> str:
 MAX_INTEGER = 2 ** 53
 
 
-def check_number(value: Any, path: str, unit: str = "", allowed: str = "a number") -> float:
+def check_number(value: Any, path: str, unit: str = "", allowed="a number") -> float:
     """``value`` as a float if it is an ordinary number: not a bool, an integer of at most
     :data:`MAX_INTEGER` in magnitude, finite, and not subnormal (0 < |v| < 2.2e-308, far below any
-    physical quantity in any unit, and a source of divisions by zero). Raises InputError otherwise."""
+    physical quantity in any unit, and a source of divisions by zero). Raises InputError otherwise.
+    ``allowed``: the message's allowed values, or a function giving it (formatted only on an error)."""
+    if type(value) is float and math.isfinite(value) and (value == 0.0 or abs(value) >= sys.float_info.min):
+        return value  # the common case: an ordinary float (the checks below, short-cut)
+    if callable(allowed):
+        allowed = allowed()
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InputError(path, value, allowed, unit)
     if isinstance(value, int) and abs(value) > MAX_INTEGER:
@@ -169,18 +174,18 @@ def _read_value(f: dataclasses.Field, value: Any, path: str, ctx: ParseContext) 
             raise InputError(path, f"a list of {len(value)} numbers", "at most 100000 numbers", unit)
         out = []
         for i, v in enumerate(value):
-            fv = check_number(v, f"{path}[{i}]", unit, _describe_bounds(m, float))
+            fv = check_number(v, f"{path}[{i}]", unit, lambda: _describe_bounds(m, float))
             _check_bounds(m, fv, f"{path}[{i}]", unit, float)
             out.append(fv * m["scale"])
         return tuple(out)
     if kind is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise InputError(path, _short(value), _describe_bounds(m, int), unit)
-        check_number(value, path, unit, _describe_bounds(m, int))
+        check_number(value, path, unit, lambda: _describe_bounds(m, int))
         _check_bounds(m, value, path, unit, int)
         return int(value)
     # float
-    v = check_number(value, path, unit, _describe_bounds(m, float))
+    v = check_number(value, path, unit, lambda: _describe_bounds(m, float))
     _check_bounds(m, v, path, unit, float)
     return v * m["scale"]
 
@@ -204,6 +209,10 @@ def _check_bounds(m: dict, v: float, path: str, unit: str, kind) -> None:
         raise InputError(path, v, _describe_bounds(m, kind), unit, reason=m.get("why", ""))
 
 
+#: toml key -> field of each section class read so far (the classes do not change)
+_FIELDS: dict = {}
+
+
 def parse_section(cls, table: dict, path: str = "", ctx: ParseContext | None = None):
     """Read ``table`` (a dict from ``tomllib``) into the frozen dataclass ``cls``.
 
@@ -214,7 +223,9 @@ def parse_section(cls, table: dict, path: str = "", ctx: ParseContext | None = N
     ctx = ctx or ParseContext()
     if not isinstance(table, dict):
         raise InputError(path or "(top level)", _short(table), "a table")
-    fields = {toml_key(f): f for f in dataclasses.fields(cls) if f.init}
+    fields = _FIELDS.get(cls)
+    if fields is None:
+        fields = _FIELDS[cls] = {toml_key(f): f for f in dataclasses.fields(cls) if f.init}
     for k in table:
         if k not in fields:
             where = f"[{path}]" if path else "the top level"

@@ -204,8 +204,9 @@ class ToothForm:
 
     def flank(self, segments=("fillet", "involute")):
         """The right flank (x > 0) over ``segments``, ordered from the root upwards: (x, y) [m]."""
+        segments = (segments,) if isinstance(segments, str) else tuple(segments)
         right = self.x >= 0
-        keep = right & np.isin(self.segment, segments)
+        keep = right & np.logical_or.reduce([self.segment == name for name in segments])  # np.isin sorts the strings
         xs, ys = self.x[keep], self.y[keep]
         return xs[::-1], ys[::-1]  # the outline runs downwards on the right flank
 
@@ -297,10 +298,10 @@ def generated_tooth_form(teeth, normal_module, normal_pressure_angle, helix_angl
     chain = ~root_pts
     j0 = int(np.nonzero(root_pts)[0][-1])  # the junction of the flat tip and the round
     cx, cy = np.append(gx[j0], gx[chain]), np.append(gy[j0], gy[chain])
-    cr = np.hypot(cx, cy)
-    cpsi = np.arctan2(cx, cy)
     theta_f = float(np.arctan2(gx[root_pts][-1], gy[root_pts][-1]))
     if undercut:
+        cr = np.hypot(cx, cy)
+        cpsi = np.arctan2(cx, cy)
         # first crossing, from the root upwards, of the chain with the primary involute (r >= rb)
         g = np.where(cr > rb, cpsi - involute_half_angle(np.maximum(cr, rb), rb, psi_b), -np.inf)
         idx = np.nonzero((g[:-1] < 0) & (g[1:] >= 0) & (cr[:-1] > rb))[0]
@@ -339,7 +340,7 @@ def generated_tooth_form(teeth, normal_module, normal_pressure_angle, helix_angl
     rx, ry = _arc(rf, theta_f, math.pi / z, n_root)
     xr = np.concatenate([tx[:-1], ix[::-1], fxr[::-1][1:], rx[1:]])
     yr = np.concatenate([ty[:-1], iy[::-1], fyr[::-1][1:], ry[1:]])
-    sr = np.array(["tip"] * n_tip + ["involute"] * (n_involute + 1) + ["fillet"] * n_fillet + ["root"] * n_root)
+    sr = np.repeat(np.array(["tip", "involute", "fillet", "root"]), [n_tip, n_involute + 1, n_fillet, n_root])
     xs = np.concatenate([-xr[::-1], xr[1:]])
     ys = np.concatenate([yr[::-1], yr[1:]])
     seg = np.concatenate([sr[::-1], sr[1:]])

@@ -230,6 +230,8 @@ def test_unconverged_positions_fall_back_to_clarabel_and_are_reported(monkeypatc
     prep, P, _ = _case("helical_crowned_light")
     ref = solve_cycle(prep, P, solver="clarabel")
     monkeypatch.setattr(act, "MAX_PASSES", 1)  # one pass cannot reach the patch from all-closed
+    monkeypatch.setattr(act, "cold_start", lambda z, mask, *a, **k: np.asarray(mask, bool).copy())  # (the Winkler
+    # guess reaches it in one pass at every position of this case)
     r = solve_cycle(prep, P)
     assert len(r.solver_fallback) > 0 and all(0 <= i < 13 for i in r.solver_fallback)
     assert np.allclose(r.loaded_te, ref.loaded_te, rtol=REL, atol=0)

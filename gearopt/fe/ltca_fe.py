@@ -340,7 +340,8 @@ def solve_dense_positions(F_struct, H, z, mask, load: float, solver: str, qp_cac
     N = nb * m
     order, valid, Fc = compact_dense(F_struct, mask) if compact is None else compact
     rows = np.arange(G)[:, None]
-    take = lambda a: np.asarray(a, float).reshape(G, N)[rows, order]  # noqa: E731
+    flat = (order + rows * N).ravel()  # one flat gather per array
+    take = lambda a: np.asarray(a, float).reshape(-1)[flat].reshape(order.shape)  # noqa: E731
     hc = take(H)
     Fc4 = Fc[:, None]
     zc = take(z)
@@ -349,9 +350,9 @@ def solve_dense_positions(F_struct, H, z, mask, load: float, solver: str, qp_cac
     bad = np.arange(G)
     F4 = None
     if solver == "fast":
-        act = None if active is None else np.asarray(active, bool).reshape(G, N)[rows, order][:, None]
-        sol = active_set(Fc4, zf, mf, load, active=act, diag=hf)
-        p, d, gap, kt = sol.p.reshape(G, -1).copy(), sol.delta.copy(), sol.gap.reshape(G, -1).copy(), sol.tangent_stiffness.copy()
+        act = None if active is None else np.asarray(active, bool).reshape(-1)[flat].reshape(order.shape)[:, None]
+        sol = active_set(Fc4, zf, mf, load, active=act, diag=hf)  # its arrays are its own: no copies
+        p, d, gap, kt = sol.p.reshape(G, -1), sol.delta, sol.gap.reshape(G, -1), sol.tangent_stiffness
         bad = np.flatnonzero(~sol.converged)
     else:
         F4 = full_blocks(Fc4, hf)
@@ -363,7 +364,7 @@ def solve_dense_positions(F_struct, H, z, mask, load: float, solver: str, qp_cac
         p[bad], d[bad], gap[bad] = pb, db, gb
         kt[bad] = tangent_stiffness(Fb, (pb > 0)[:, None])
     fb = tuple(int(i) for i in bad) if solver == "fast" else ()
-    out_p, out_gap = np.zeros((G, N)), np.zeros((G, N))
-    out_p[rows, order] = np.where(valid, p, 0.0)
-    out_gap[rows, order] = np.where(valid, gap, 0.0)
+    out_p, out_gap = np.zeros(G * N), np.zeros(G * N)
+    out_p[flat] = np.where(valid, p, 0.0).ravel()
+    out_gap[flat] = np.where(valid, gap, 0.0).ravel()
     return out_p.reshape(G, nb, m), d, out_gap.reshape(G, nb, m), F4, kt, fb

@@ -76,19 +76,26 @@ class ActiveSetSolution:
 def cold_start(z, mask, F=None, load: float | None = None, diag=None) -> np.ndarray:
     """The contact-set guess without a neighbour. Without F: every potential contact closed (exact
     for unmodified flanks, where every point of the zone of action carries load). With F and the
-    load: the contact set of a Winkler foundation with the point compliances c_i = (F 1_mask)_i (the
-    deflection of point i under a unit load at every potential contact), i.e. the points with
-    z_i < δ_W where Σ_{z_i<δ_W} (δ_W − z_i)/c_i = P, found exactly by sorting. Only the pass count
-    depends on the guess, never the result. ``diag``: F is then ``F + diag(diag)`` (see
-    :func:`active_set`)."""
+    load: the contact set of a Winkler foundation with the point compliances c_i = F_ii (the
+    deflection of point i under its own unit load), i.e. the points with z_i < δ_W where
+    Σ_{z_i<δ_W} (δ_W − z_i)/c_i = P, found exactly by sorting. Only the pass count depends on the
+    guess, never the result. ``diag``: F is then ``F + diag(diag)`` (see :func:`active_set`).
+
+    The own compliance, not the row sum (F 1_mask)_i: the row sum adds the deflection from every
+    other potential contact, most of which carry no load (and with the body coupling a constant
+    through the blanks to every entry), so it overstates the point compliances and the guessed
+    patches. Measured (position solves / most passes of a cycle, the same result): modified seed
+    pair 24 × 40, body-coupled 67 / 4 with the row sum against 28 / 2, independent pairs 61 / 3
+    against 28 / 2; 48 × 80: 156 / 4 against 71 / 3; the seed study's designs at 24 × 16: 562 / 31
+    against 342 / 22 over eight designs; unmodified flanks one pass either way."""
     mask = np.asarray(mask, bool)
     if F is None or load is None:
         return mask.copy()
     G = z.shape[0]
     mf = mask.astype(float)
-    c = (F @ mf[..., None])[..., 0]  # batched matrix-vector (4x the einsum's speed)
+    c = np.diagonal(F, axis1=-2, axis2=-1) * mf
     if diag is not None:
-        c += diag * mf
+        c = c + diag * mf
     w = np.where(mask, 1.0 / np.where(mask, c, 1.0), 0.0)
     # all potential contacts closed is the Winkler answer when every z is below its δ_W
     d_all = (load + (w * np.where(mask, z, 0.0)).sum(axis=(1, 2))) / w.sum(axis=(1, 2))

@@ -143,6 +143,22 @@ def stable_hash(obj: Any) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, default=repr).encode()).hexdigest()[:16]
 
 
+def copy_table(obj):
+    """A deep copy of a raw input table (``copy.deepcopy`` for TOML data: dicts, lists and tuples
+    rebuilt, the immutable scalars shared; anything else through ``copy.deepcopy``), without
+    deepcopy's memo bookkeeping (several times faster on an input file)."""
+    t = type(obj)
+    if t is dict:
+        return {k: copy_table(v) for k, v in obj.items()}
+    if t is list:
+        return [copy_table(v) for v in obj]
+    if t in (str, int, float, bool, type(None)):
+        return obj
+    if t is tuple:
+        return tuple(copy_table(v) for v in obj)
+    return copy.deepcopy(obj)
+
+
 def apply_design(base: dict, changes: dict[str, Any], base_dir: str = ".",
                  helix_rule: str = "center_distance_follows") -> dict:
     """A deep copy of the raw TOML dict ``base`` with ``changes`` (dotted key -> value, file units)
@@ -153,8 +169,7 @@ def apply_design(base: dict, changes: dict[str, Any], base_dir: str = ".",
     """
     if helix_rule not in HELIX_RULES:
         raise InputError("study.helix_rule", helix_rule, "one of " + ", ".join(HELIX_RULES))
-    out = copy.deepcopy(base)
-    out.pop("study", None)
+    out = {k: copy_table(v) for k, v in base.items() if k != "study"}  # the study section is not copied
     for k, v in changes.items():
         set_key_inplace(out, k, v)
     if HELIX_KEY not in changes:
