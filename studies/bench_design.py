@@ -1,5 +1,5 @@
-"""CPU time of one warm full-chain design, per stage, and the LTCA structure memo on a DOE over
-flank modifications.
+"""CPU time of one warm full-chain design, per stage and against the floors, and the LTCA
+structure memo on a DOE over flank modifications.
 
     .venv/bin/python studies/bench_design.py [--designs 8] [--rounds 3]
 
@@ -7,7 +7,15 @@ flank modifications.
    the seed study, friction loop on), in this process with one BLAS thread: a first design builds
    the collocation graph, then ``--designs`` designs are timed with ``time.process_time``, the
    minimum over ``--rounds`` rounds (the least disturbed on a shared machine); target <= 25 ms.
-   With it the CPU per stage (the same rounds, stage functions wrapped).
+   With it the CPU per stage (the same rounds, stage functions wrapped) and, outside the dynamics
+   stage, the pieces: the LTCA preparation (the structure: tooth forms, slice stiffnesses, the
+   tridiagonal inverses, the body-coupled F; the TCA separations; the compaction to the potential
+   contacts), the LTCA cycle at the nominal load, the rating's second LTCA at KA Kv Fn and the ISO
+   rating itself, the input parsing, and the record and DOE bookkeeping (the rest).
+   The floors, measured on the same designs in the same run: the LTCA preparation with the
+   structure kept (what is left when only the flanks change), and each LTCA cycle's dense KKT
+   floor (one batched solve of every position's KKT system at its final contact sets on the dense
+   F, as studies/bench_ltca.py defines it), with the active-set passes the solver took.
 2. The same study with the helix angle fixed (a DOE over the two tip reliefs only, so every design
    shares the macro-geometry): CPU per design with the LTCA structure memo
    (gearopt.ltca.structure_memo) on and off (GEAROPT_LTCA_MEMO=off), rounds alternating, and
@@ -19,7 +27,9 @@ No timing is asserted anywhere; read the ratios, measured in the same run.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
+import sys
 import time
 from collections import defaultdict
 from concurrent.futures import Executor, Future
@@ -79,20 +89,33 @@ def main() -> int:
                 stage_cpu[name] += time.process_time() - t0
         return w
 
-    best, best_stages = float("inf"), {}
+    pieces = Pieces()
+    best, best_stages, best_pieces = float("inf"), {}, {}
     for _ in range(a.rounds):
         stage_cpu.clear()
+        pieces.clear()
         ev.STAGES.update({k: timed(k, f) for k, f in real.items()})
         try:
-            c = cpu_per_design(study, a.designs, 7)
+            with pieces:
+                c = cpu_per_design(study, a.designs, 7)
         finally:
             ev.STAGES.update(real)
         if c < best:
             best, best_stages = c, {k: v / a.designs for k, v in stage_cpu.items()}
+            best_pieces = {k: v / a.designs for k, v in pieces.cpu.items()}
+            best_pieces.update({k: v for k, v in best_stages.items() if k in TOP_PIECES})
     print(f"seed study, warm design in-process: {best * 1e3:.1f} ms CPU per design (min of {a.rounds} rounds of "
           f"{a.designs}; target <= 25 ms)")
+    rest = best - sum(best_stages.values())
     print("  per stage [ms CPU]: " + ", ".join(f"{k} {v * 1e3:.1f}" for k, v in best_stages.items())
-          + f", rest (input, record) {(best - sum(best_stages.values())) * 1e3:.1f}")
+          + f", rest (input, record) {rest * 1e3:.1f}")
+    outside = best - best_stages.get("dynamics", 0.0)
+    print(f"  outside the dynamics stage: {outside * 1e3:.2f} ms per design, of which [ms CPU]:")
+    for label, key in PIECES:
+        print(f"    {label:<62}{best_pieces.get(key, 0.0) * 1e3:7.2f}")
+    print(f"    {'rest (records, DOE plan and frame, stage bookkeeping)':<62}"
+          f"{(outside - sum(best_pieces.get(k, 0.0) for k in TOP_PIECES)) * 1e3:7.2f}")
+    floors(pieces, study.settings.resolution, a.rounds)
 
     base = read_toml(seed_file)
     stages = set(ev.STAGES) | ({"tca"} if tca_available() else set())
@@ -117,6 +140,149 @@ def main() -> int:
     print("(CPU times on a shared, loaded machine: compare the figures of one run)")
     return 0
 
+
+#: (label, key) of the pieces printed, indented under their stage; the stages come from the stage
+#: timing, the pieces from Pieces; TOP_PIECES (with the rest) sum to the CPU outside the dynamics stage.
+PIECES = (
+    ("input: the design into the base, parse and validate", "input"),
+    ("geometry stage", "geometry"),
+    ("LTCA stage", "ltca"),
+    ("  preparation", "prepare"),
+    ("    structure (tooth forms, stiffnesses, inverses, dense F)", "structure"),
+    ("    TCA separations", "separations"),
+    ("    compaction to the potential contacts", "compact"),
+    ("  cycle at the nominal load (active set + result)", "cycle"),
+    ("friction stage", "friction"),
+    ("rating stage", "rating"),
+    ("  second LTCA cycle at KA Kv Fn (warm start)", "rating_ltca"),
+    ("  ISO 6336 rating (rate_pair)", "rate_pair"),
+)
+TOP_PIECES = ("input", "geometry", "ltca", "friction", "rating")
+
+
+class Pieces:
+    """While entered: the CPU of the named functions (wrapped where the stages look them up at
+    call time) and the (kind, preparation, result, load) of every LTCA cycle, the study's
+    ("study") and the rating's ("rating"), for the floors."""
+
+    def __init__(self):
+        self.cpu = defaultdict(float)
+        self.cycles = []
+
+    def clear(self):
+        self.cpu.clear()
+        self.cycles.clear()
+
+    def _wrap(self, mod, name, key, keep=None, skip=None):
+        fn = getattr(mod, name)
+
+        def w(*args, **kw):
+            if skip is not None and skip():
+                return fn(*args, **kw)
+            t0 = time.process_time()
+            try:
+                out = fn(*args, **kw)
+            finally:
+                self.cpu[key] += time.process_time() - t0
+            if keep is not None:
+                self.cycles.append((keep, args[0], out, out.normal_load))
+            return out
+
+        self._saved.append((mod, name, fn))
+        setattr(mod, name, w)
+
+    def __enter__(self):
+        import gearopt.config as config
+        import gearopt.fe.ltca_fe as ltca_fe
+        import gearopt.ltca.cycle as cycle
+        import gearopt.ltca.structure_memo as memo
+        import gearopt.rating as rating
+        import gearopt.rating.loads as loads
+        import gearopt.study.variables as variables
+
+        self._saved = []
+        inside = {"rating": False}  # the rating's solve_cycle runs inside ltca_at
+        self._wrap(config, "parse_input", "parse")
+        self._wrap(variables, "apply_design", "apply")
+        self._wrap(memo, "compute", "structure")
+        self._wrap(cycle, "_separations", "separations")
+        self._wrap(ltca_fe, "compact_dense", "compact")
+        self._wrap(cycle, "prepare_cycle", "prepare")
+        self._wrap(cycle, "solve_cycle", "cycle", keep="study", skip=lambda: inside["rating"])
+        self._wrap(rating, "rate_pair", "rate_pair")
+        at = loads.ltca_at
+
+        def ltca_at(*args, **kw):
+            inside["rating"] = True
+            t0 = time.process_time()
+            try:
+                out = at(*args, **kw)
+            finally:
+                inside["rating"] = False
+                self.cpu["rating_ltca"] += time.process_time() - t0
+            self.cycles.append(("rating", args[0], out, out.normal_load))
+            return out
+
+        self._saved.append((loads, "ltca_at", at))
+        loads.ltca_at = ltca_at
+        return self
+
+    def __exit__(self, *exc):
+        for mod, name, fn in reversed(self._saved):
+            setattr(mod, name, fn)
+        self.cpu["input"] = self.cpu.pop("parse", 0.0) + self.cpu.pop("apply", 0.0)
+        return False
+
+
+def floors(pieces: Pieces, resolution: dict, rounds: int) -> None:
+    """The floors of the LTCA preparation and cycles, on the designs of the last round (CPU per
+    design, the minimum of ``rounds`` repetitions)."""
+    import gearopt.ltca.structure_memo as memo
+    from gearopt.ltca.active_set import _solve_set
+    from gearopt.ltca.cycle import prepare_cycle, solve_cycle
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from bench_ltca import dense_floor_system
+
+    def cpu(fn, calls):
+        best = float("inf")
+        for _ in range(max(rounds, 3)):
+            t0 = time.process_time()
+            for args in calls:
+                fn(*args)
+            best = min(best, (time.process_time() - t0) / len(calls))
+        return best
+
+    study = [(prep, res, P) for kind, prep, res, P in pieces.cycles if kind == "study"]
+    rating = [(prep, res, P) for kind, prep, res, P in pieces.cycles if kind == "rating"]
+    npos, npts = int(resolution.get("n_positions", 24)), int(resolution.get("n_points", 20))
+
+    def prepare(prep):
+        return prepare_cycle(prep.inp, prep.geom, prep.op, n_positions=npos, n_points=npts, load=prep.op.normal_load)
+
+    memo.clear()
+    off = os.environ.pop("GEAROPT_LTCA_MEMO", None)
+    try:
+        for prep, _r, _P in study[-memo.MAX_ENTRIES:]:
+            prepare(prep)  # the memo holds their structures now
+        t_kept = cpu(prepare, [(prep,) for prep, _r, _P in study[-memo.MAX_ENTRIES:]])
+    finally:
+        if off is not None:
+            os.environ["GEAROPT_LTCA_MEMO"] = off
+        memo.clear()
+    print(f"  floors (the {len(study)} designs of the last round, CPU per design):")
+    print(f"    LTCA preparation with the structure kept (what is left when only the flanks change): "
+          f"{t_kept * 1e3:.2f} ms")
+    for label, cycles, warm in (("the cycle at the nominal load", study, False),
+                                ("the rating's cycle at KA Kv Fn (from the nominal one's sets)", rating, True)):
+        if not cycles:
+            continue
+        systems = [dense_floor_system(prep, P, res)[:3] + (P,) for prep, res, P in cycles]
+        t_floor = cpu(_solve_set, systems)
+        calls = [(prep, P, s_res if warm else None) for (prep, _res, P), (_p, s_res, _sP) in zip(cycles, study)]
+        t_cycle = cpu(lambda prep, P, start: solve_cycle(dataclasses.replace(prep, _qp={}), P, start=start), calls)
+        print(f"    {label}: {t_cycle * 1e3:.2f} ms = {t_cycle / t_floor:.1f}x its dense KKT floor "
+              f"{t_floor * 1e3:.2f} ms")
 
 if __name__ == "__main__":
     raise SystemExit(main())

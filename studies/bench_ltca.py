@@ -90,6 +90,26 @@ def scaling(inp, geom, op, a, label) -> None:
         print(f"{k:>10}{tt['f'] * 1e3:>12.2f}{tt['f'] / k * 1e3:>20.3f}{tt['c'] * 1e3:>15.1f}{tt['c'] / tt['f']:>7.1f}")
 
 
+def dense_floor_system(prep, P, result):
+    """The dense KKT floor's system of a body-coupled cycle ``result`` at load ``P`` [N] on ``prep``:
+    (F (G, 1, n, n) with the linearised Hertz diagonal, z (G, 1, n), the final contact sets
+    (G, 1, n), the Hertz diagonal (G, n)) on each position's potential contacts, as the solver
+    has them (``prep.dense_compact``); the floor is ``_solve_set(F, z, contact, P)``."""
+    G, nb, m = prep.grid.roll.shape
+    N = nb * m
+    order, valid, Fc = prep.dense_compact
+    n = valid.shape[1]
+    rows = np.arange(G)[:, None]
+    seg = float(prep.grid.segment_length)
+    frac = np.where(prep.potential, prep.fraction, 1.0)
+    w0 = P / (prep.fraction.sum(axis=(1, 2)).mean() * seg)
+    H = (hertz_point_compliance(prep.fm, w0, prep.radius, prep.h1, prep.h2, seg) / frac).reshape(G, N)[rows, order]
+    F = Fc.copy()
+    F[:, np.arange(n), np.arange(n)] += H
+    contact = result.in_contact.reshape(G, N)[rows, order][:, None] & valid[:, None]
+    return F[:, None], prep.separation.reshape(G, N)[rows, order][:, None], contact, H
+
+
 def default_model(a) -> None:
     """The headline: the default (body-coupled, dense) model's cycle against its dense KKT floor."""
     from gearopt.ltca.active_set import active_set
@@ -104,18 +124,9 @@ def default_model(a) -> None:
         solve_cycle(prep, solver=sv)
     res = {sv: solve_cycle(prep, solver=sv) for sv in ("fast", "clarabel", "cvxpy")}
     G, nb, m = prep.grid.roll.shape
-    N = nb * m
     order, valid, Fc = prep.dense_compact
     n = valid.shape[1]
-    rows = np.arange(G)[:, None]
-    seg = float(prep.grid.segment_length)
-    frac = np.where(prep.potential, prep.fraction, 1.0)
-    w0 = P / (prep.fraction.sum(axis=(1, 2)).mean() * seg)
-    H = (hertz_point_compliance(prep.fm, w0, prep.radius, prep.h1, prep.h2, seg) / frac).reshape(G, N)[rows, order]
-    F = Fc.copy()
-    F[:, np.arange(n), np.arange(n)] += H
-    F4, zc = F[:, None], prep.separation.reshape(G, N)[rows, order][:, None]
-    contact = res["fast"].in_contact.reshape(G, N)[rows, order][:, None] & valid[:, None]
+    F4, zc, contact, H = dense_floor_system(prep, P, res["fast"])
     t, outs = round_robin({
         "floor": lambda: _solve_set(F4, zc, contact, P),
         "solver": lambda: active_set(Fc[:, None], zc, valid[:, None], P, diag=H[:, None]),
