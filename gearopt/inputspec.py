@@ -126,20 +126,22 @@ def check_number(value: Any, path: str, unit: str = "", allowed="a number") -> f
     ``allowed``: the message's allowed values, or a function giving it (formatted only on an error)."""
     if type(value) is float and math.isfinite(value) and (value == 0.0 or abs(value) >= sys.float_info.min):
         return value  # the common case: an ordinary float (the checks below, short-cut)
-    if callable(allowed):
-        allowed = allowed()
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(path, value, allowed, unit)
+        raise InputError(path, value, _text(allowed), unit)
     if isinstance(value, int) and abs(value) > MAX_INTEGER:
         shown = f"an integer of {len(str(abs(value)))} digits" if abs(value) > 10 ** 20 else value
-        raise InputError(path, shown, allowed, unit, reason=f"integers beyond ±2^53 are not accepted")
+        raise InputError(path, shown, _text(allowed), unit, reason=f"integers beyond ±2^53 are not accepted")
     v = float(value)
     if not math.isfinite(v):
-        raise InputError(path, value, allowed, unit, reason="not a finite number")
+        raise InputError(path, value, _text(allowed), unit, reason="not a finite number")
     if v != 0.0 and abs(v) < sys.float_info.min:
-        raise InputError(path, value, allowed, unit,
+        raise InputError(path, value, _text(allowed), unit,
                          reason="a subnormal number (|v| < 2.2e-308) is no physical value")
     return v
+
+
+def _text(allowed) -> str:
+    return allowed() if callable(allowed) else allowed
 
 
 def _read_value(f: dataclasses.Field, value: Any, path: str, ctx: ParseContext) -> Any:

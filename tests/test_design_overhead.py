@@ -337,33 +337,3 @@ def test_spd_tridiagonal_inverse_equals_the_dense_inverse():
         assert np.allclose(got, ref, rtol=0, atol=1e-13 * np.abs(ref).max())
     with pytest.raises(np.linalg.LinAlgError):
         spd_tridiagonal_inverse(np.array([1.0, 1.0]), np.array([-2.0]))
-
-
-@pytest.mark.parametrize("file", ["seed_pair.toml", "seed_pair_modified.toml", "pair_mn8_17_103.toml"])
-def test_shared_load_point_stiffness_and_geometry_equal_the_separate_functions(file):
-    """The LTCA structure's slice stiffnesses and contact geometry in one pass
-    (flexibility.stiffness_and_geometry, slice_compliance.point_compliance) equal
-    structural_stiffness and contact_geometry bit for bit; both teeth's inverses in one call
-    (tridiagonal.compliance_blocks) equal the two calls."""
-    from gearopt.ltca import flexibility as fx
-    from gearopt.ltca.tridiagonal import compliance_blocks, spd_tridiagonal_inverse
-
-    inp = load_input(ROOT / "data" / file)
-    g = pair_geometry(inp)
-    op = operating_point(inp, g)
-    grid = contact_grid(g, 12, 14)
-    fm = fx.flexibility_model(inp, g, op)
-    (k1, k2), geo = fx.stiffness_and_geometry(fm, grid)
-    r1, r2 = fx.structural_stiffness(fm, grid)
-    for a, b in zip((*k1, *k2, *geo), (*r1, *r2, *fx.contact_geometry(fm, grid.roll))):
-        assert np.array_equal(a, b)
-    assert np.array_equal(compliance_blocks(k1, k2), spd_tridiagonal_inverse(*k1) + spd_tridiagonal_inverse(*k2))
-    iso = fx.flexibility_model(inp, g, op, model="iso6336", load=op.normal_load)
-    (i1, i2), igeo = fx.stiffness_and_geometry(iso, grid)
-    assert np.array_equal(i1[0], fx.structural_stiffness(iso, grid)[0][0])
-    from gearopt.errors import InputError
-
-    sec = fm.sections[0]  # a compliance that is not positive is refused as before, naming the tooth
-    bad = dataclasses.replace(fm, sections=(dataclasses.replace(sec, youngs_modulus=-sec.youngs_modulus), fm.sections[1]))
-    with pytest.raises(InputError, match="pinion.teeth"):
-        fx.stiffness_and_geometry(bad, grid)

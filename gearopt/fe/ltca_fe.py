@@ -307,11 +307,13 @@ def compact_dense(F_struct, mask):
     keeps this per preparation (``CyclePreparation.dense_compact``)."""
     G = F_struct.shape[0]
     mk = np.asarray(mask, bool).reshape(G, -1)
-    n = max(int(mk.sum(axis=1).max()), 1)
+    N = mk.shape[1]
+    cnt = mk.sum(axis=1)
+    n = max(int(cnt.max()), 1)
     order = np.argsort(~mk, axis=1, kind="stable")[:, :n]  # the potential contacts first
-    rows = np.arange(G)[:, None]
-    valid = mk[rows, order]
-    Fc = F_struct[rows[:, :, None], order[:, :, None], order[:, None, :]]
+    valid = np.arange(n) < cnt[:, None]  # = mk[rows, order]: they come first
+    flat = order + (np.arange(G) * N)[:, None]  # one flat gather (no broadcast index triple)
+    Fc = np.ascontiguousarray(F_struct).reshape(-1)[(flat * N)[:, :, None] + order[:, None, :]]
     return order, valid, Fc
 
 

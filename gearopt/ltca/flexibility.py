@@ -53,8 +53,8 @@ import numpy as np
 
 from gearopt.errors import InputError
 from gearopt.ltca.slice_compliance import (SAINSOT_COEFFICIENTS, SAINSOT_HFI_RANGE, SliceTables,  # noqa: F401
-                                           cantilever_compliance, load_point, sainsot_foundation_compliance,
-                                           slice_tables)
+                                           cantilever_compliance, load_point, point_compliance,
+                                           sainsot_foundation_compliance, slice_tables)
 from gearopt.toothform import tooth_form
 
 MODELS = ("potential_energy", "iso6336")
@@ -141,9 +141,10 @@ def tooth_compliance(sec: ToothSection, roll, plane_strain: bool = True):
     Cornell 1981 and Tian 2004 §3.3, and the plane-strain FE referee :mod:`gearopt.fe.tooth2d`)
     E is replaced by E/(1 − ν²) in the bending, compression and foundation terms; the shear term
     keeps G. Plane stress (``False``) is 1/(1 − ν²) = 1.099 times more compliant in those terms."""
-    cb, cs, ca = tooth_slice_compliance(sec, roll)
-    f = (1 - sec.poisson_ratio**2) if plane_strain else 1.0
-    return f * (cb + ca + fillet_foundation_compliance(sec, roll)) + cs
+    # the terms of tooth_slice_compliance and fillet_foundation_compliance in one pass (their load
+    # point computed once), the same operations: equal bit for bit (tests/test_design_structure.py)
+    return point_compliance(sec.tables, sec.base_radius, sec.half_angle_base, roll, sec.youngs_modulus,
+                            sec.poisson_ratio, sec.root_radius, sec.root_half_angle, sec.hfi, plane_strain)[0]
 
 
 def half_thickness(sec: ToothSection, roll):
@@ -366,11 +367,6 @@ def structural_compliance(fm: FlexibilityModel, roll):
     s1, s2 = fm.sections
     c1 = tooth_compliance(s1, s) * cb2
     c2 = tooth_compliance(s2, g.line_of_action_length - s) * cb2
-    _check_compliance(g, c1, c2)
-    return c1, c2
-
-
-def _check_compliance(g, c1, c2) -> None:
     for name, c, z in (("pinion", c1, g.teeth[0]), ("gear", c2, g.teeth[1])):
         if not np.all(np.isfinite(c) & (c > 0)):
             # the fillet-foundation fit (Sainsot et al. 2004) is fitted over common tooth
@@ -379,6 +375,7 @@ def _check_compliance(g, c1, c2) -> None:
                              "model (or the ltca model 'iso6336')",
                              reason="the tooth compliance of the potential-energy model (Sainsot, Velex & "
                                     "Duverger 2004 fillet fit) is not positive for this tooth")
+    return c1, c2
 
 
 def face_spacing(grid) -> float:
@@ -436,34 +433,6 @@ def contact_geometry(fm: FlexibilityModel, roll):
     cbb = math.cos(g.base_helix_angle)
     s1, s2 = fm.sections
     return equivalent_radius(r1, r2), half_thickness(s1, s) * cbb, half_thickness(s2, g.line_of_action_length - s) * cbb
-
-
-def stiffness_and_geometry(fm: FlexibilityModel, grid):
-    """(:func:`structural_stiffness` (fm, grid), :func:`contact_geometry` (fm, grid.roll)) in one
-    pass, bit for bit: the slice compliance and the half thickness of each tooth share their load
-    point (:func:`gearopt.ltca.slice_compliance.point_compliance`). The ``"iso6336"`` model (no
-    slice compliance) takes the two functions."""
-    if fm.model == "iso6336":
-        return structural_stiffness(fm, grid), contact_geometry(fm, grid.roll)
-    from gearopt.geometry import curvature_radii, equivalent_radius
-    from gearopt.ltca.slice_compliance import point_compliance
-
-    g = fm.geom
-    s = np.clip(np.asarray(grid.roll, dtype=float), g.roll_A, g.roll_E)
-    cb2 = math.cos(g.base_helix_angle) ** 2
-    out = []
-    for sec, roll in zip(fm.sections, (s, g.line_of_action_length - s)):
-        out.append(point_compliance(sec.tables, sec.base_radius, sec.half_angle_base, roll, sec.youngs_modulus,
-                                    sec.poisson_ratio, sec.root_radius, sec.root_half_angle, sec.hfi))
-    (c1, t1), (c2, t2) = out
-    c1, c2 = c1 * cb2, c2 * cb2
-    _check_compliance(g, c1, c2)
-    dw = face_spacing(grid)
-    (a1, b1), (a2, b2) = tooth_material(fm, grid.roll)
-    k = (pasternak_stiffness(c1, dw, fm.coupling_length, a1, b1), pasternak_stiffness(c2, dw, fm.coupling_length, a2, b2))
-    r1, r2 = curvature_radii(g, s)
-    cbb = math.cos(g.base_helix_angle)
-    return k, (equivalent_radius(r1, r2), t1 * cbb, t2 * cbb)
 
 
 def hertz_point_compliance(fm: FlexibilityModel, line_load, radius, h1, h2, segment_length: float):

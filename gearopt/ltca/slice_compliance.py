@@ -146,11 +146,11 @@ def sainsot_foundation_compliance(root_radius, root_half_angle, hfi, base_radius
 def point_compliance(tables: SliceTables, base_radius, half_angle_base, roll, youngs_modulus, poisson_ratio,
                      root_radius, root_half_angle, hfi, plane_strain: bool = True):
     """Total slice compliance per unit face width along the load [m²/N] and the half thickness at
-    the load point [m] of one tooth at roll distances ``roll`` [m], in one pass: the load point's
-    trigonometry is shared (with the Sainsot term and the half thickness). Equal, bit for bit, to
-    (:func:`gearopt.ltca.flexibility.tooth_compliance`, :func:`gearopt.ltca.flexibility.half_thickness`):
-    f (c_b + c_a + c_f) + c_s with f = 1 − ν² in plane strain (the same operations in the same
-    order, :func:`cantilever_compliance` and :func:`sainsot_foundation_compliance`)."""
+    the load point [m] of one tooth at roll distances ``roll`` [m], in one pass (the load point's
+    trigonometry computed once): f (c_b + c_a + c_f) + c_s with f = 1 − ν² in plane strain (else
+    1), c_b, c_s, c_a of :func:`cantilever_compliance` and c_f of
+    :func:`sainsot_foundation_compliance`, by the same operations in the same order, so equal to
+    them bit for bit (tests/test_design_structure.py); the half thickness is :func:`load_point`'s."""
     E, nu = youngs_modulus, poisson_ratio
     G = E / (2 * (1 + nu))
     rb, a2 = base_radius, half_angle_base

@@ -58,7 +58,7 @@ def compute(inp, geom, op, grid, model: str, hertz: str, coupling_length, load):
     the blocks K1⁻¹ + K2⁻¹ by :func:`gearopt.ltca.tridiagonal.compliance_blocks`; ``dense``
     the body-coupled F of :func:`gearopt.ltca.body_coupling.body_flexibility` when the model has
     a body coupling, else None)."""
-    from gearopt.ltca.flexibility import contact_geometry, flexibility_model, stiffness_and_geometry
+    from gearopt.ltca.flexibility import contact_geometry, flexibility_model, structural_stiffness
     from gearopt.ltca.tridiagonal import compliance_blocks
 
     if model == "fe":  # F is the FE's (gearopt.fe.ltca_fe): the slice model's Hertz terms and contact geometry only
@@ -66,14 +66,14 @@ def compute(inp, geom, op, grid, model: str, hertz: str, coupling_length, load):
                                load=load)
         return fm, None, None, None, contact_geometry(fm, grid.roll), None
     fm = flexibility_model(inp, geom, op, model=model, hertz=hertz, coupling_length=coupling_length, load=load)
-    (k1, k2), geo = stiffness_and_geometry(fm, grid)  # = structural_stiffness, contact_geometry
+    k1, k2 = structural_stiffness(fm, grid)
     blocks = compliance_blocks(k1, k2)  # the band: O(n²), not LU's O(n³); both teeth in one call
     dense = None
     if model == "potential_energy" and getattr(fm, "body", None) is not None:  # teeth coupled through the bodies
         from gearopt.ltca.body_coupling import body_flexibility
 
         dense = body_flexibility(blocks, grid.pair_offset, fm.body)
-    return fm, k1, k2, blocks, geo, dense
+    return fm, k1, k2, blocks, contact_geometry(fm, grid.roll), dense
 
 
 def _arrays(value):
