@@ -125,3 +125,20 @@ def test_design_copy_of_the_base_equals_deepcopy_and_shares_nothing_mutable():
     base.pop("extra")
     d = apply_design(dict(base, study={"x": 1}), {"pair.helix_angle_deg": 15.0})
     assert "study" not in d and d["pair"]["helix_angle_deg"] == 15.0 and base["pair"]["helix_angle_deg"] == 16.43
+
+
+def test_doe_frame_built_in_reading_order_equals_the_reordered_frame():
+    """run_doe builds its frame in tidy_columns' order at once: the same frame as reordering the
+    frame of the records (heterogeneous records: a failed design lacks the outputs)."""
+    import pandas as pd
+
+    from gearopt.study.runner import tidy_columns, tidy_order
+
+    rows = [{"design_id": "a", "index": 0, "source": "doe", "x": 1.0, "status": "ok", "reason": "", "out": 2.5,
+             "f_te": 1.0, "time_total_s": 0.1, "merit": 1.0, "feasible": True, "study_key": "k", "g_s": -1.0},
+            {"design_id": "b", "index": 1, "source": "doe", "x": 2.0, "status": "failed", "reason": "r",
+             "time_total_s": 0.2, "merit": float("inf"), "feasible": False, "study_key": "k", "late": "w"}]
+    ref = tidy_columns(pd.DataFrame(rows))
+    got = pd.DataFrame(rows, columns=tidy_order(dict.fromkeys(k for r in rows for k in r)))
+    pd.testing.assert_frame_equal(got, ref)
+    assert list(got.columns)[:3] == ["design_id", "index", "source"] and list(got.columns)[-2:] == ["time_total_s", "study_key"]

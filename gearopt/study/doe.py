@@ -70,7 +70,5 @@ def doe_plan(space: DesignSpace, method: str = "lhs", samples: int = 16, seed: i
     else:
         raise InputError("study.doe.method", method, "one of " + ", ".join(METHODS))
     x = space.from_unit(u)
-    rows = [space.values(xi) for xi in x]
-    df = pd.DataFrame(rows, columns=space.names)
-    df.insert(0, "index", np.arange(len(df)))
-    return df
+    rows = [{"index": i, **space.values(xi)} for i, xi in enumerate(x)]
+    return pd.DataFrame(rows, columns=["index", *space.names])  # built with its index column (no insert)

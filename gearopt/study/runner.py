@@ -556,23 +556,34 @@ def run_doe(study: Study, store: ResultStore | None, executor: Executor, *, meth
         r = dict(r)
         r["index"], r["source"] = t.index, t.source  # a design shared by two plan rows keeps each index
         rows.append(r)
-    return tidy_columns(pd.DataFrame(rows), study)
+    if not rows:
+        return tidy_columns(pd.DataFrame(rows), study)
+    # the frame built in reading order at once (= tidy_columns(pd.DataFrame(rows)), without the copy)
+    return pd.DataFrame(rows, columns=tidy_order(dict.fromkeys(k for r in rows for k in r), study))
+
+
+def tidy_order(columns, study: Study | None = None) -> list:
+    """``columns`` in reading order: id, index, source, variables, status, reason, objectives,
+    constraints, merit, outputs, timings."""
+    columns = list(columns)
+    have = set(columns)
+    first = ["design_id", "index", "source"] + (study.space.names if study else [])
+    first += ["status", "reason", "failed_stage"]
+    fg = [c for c in columns if c.startswith(("f_", "g_"))] + ["feasible", "merit"]
+    times = [c for c in columns if c.startswith("time_")]
+    tail = times + ["study_key"]
+    cols = [c for c in first + fg if c in have]
+    placed = set(cols) | set(tail)
+    cols += [c for c in columns if c not in placed]
+    cols += [c for c in tail if c in have]
+    return cols
 
 
 def tidy_columns(df: pd.DataFrame, study: Study | None = None) -> pd.DataFrame:
-    """Columns in reading order: id, index, source, variables, status, reason, objectives,
-    constraints, merit, outputs, timings."""
+    """Columns in reading order (:func:`tidy_order`)."""
     if df.empty:
         return df
-    first = ["design_id", "index", "source"] + (study.space.names if study else [])
-    first += ["status", "reason", "failed_stage"]
-    fg = [c for c in df.columns if c.startswith(("f_", "g_"))] + ["feasible", "merit"]
-    times = [c for c in df.columns if c.startswith("time_")]
-    tail = times + ["study_key"]
-    cols = [c for c in first + fg if c in df.columns]
-    cols += [c for c in df.columns if c not in cols and c not in tail]
-    cols += [c for c in tail if c in df.columns]
-    return df[cols]
+    return df[tidy_order(df.columns, study)]
 
 
 def results_frame(store: ResultStore, study: Study | None = None) -> pd.DataFrame:
