@@ -37,7 +37,8 @@ def test_batch_size_keeps_every_worker_busy():
     ex = Counting(8, workers=2)
     try:
         assert batch_size(ex, 64) == 8   # the cap
-        assert batch_size(ex, 32) == 4   # 4 tasks per worker
+        assert batch_size(ex, 32) == 8   # 2 tasks per worker
+        assert batch_size(ex, 13) == 3   # at least 2 tasks per worker
         assert batch_size(ex, 5) == 1    # a small batch (a pattern-search poll): one design each
         assert batch_size(object(), 100) == 1  # an executor open_executor did not make
     finally:
@@ -54,7 +55,7 @@ def test_batched_tasks_give_the_same_records_and_resume(study, tmp_path):
             tables[batch] = run_doe(study, store, ex, progress=False)
             tasks[batch] = ex.tasks
     assert tasks[1] == len(tables[1]) == 13  # 12 DOE designs + the baseline, one task each
-    assert tasks[8] == 7  # ceil(13 / (4 tasks x 2 workers)) = 2 designs per task
+    assert tasks[8] == 5  # 13 // (2 tasks x 2 workers) = 3 designs per task
     pd.testing.assert_frame_equal(strip_times(tables[1]), strip_times(tables[8]))
     assert (tables[8]["status"] == "ok").any() and (tables[8]["status"] == "failed").any()
     # resume: a second run evaluates nothing and returns the same table

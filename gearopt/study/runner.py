@@ -392,11 +392,16 @@ POOL_BATCH = 1
 
 def batch_size(executor, n_pending: int) -> int:
     """Designs per executor task for ``n_pending`` designs: at most the executor's
-    ``gearopt_batch`` (set by :func:`open_executor`; 1 for any other executor), and small enough
-    that every worker gets about 4 tasks (so the last ones do not leave workers idle)."""
+    ``gearopt_batch`` (set by :func:`open_executor`; 1 for any other executor), and at most
+    n / (2 workers), so every worker gets at least 2 tasks (the last one leaves the others idle
+    briefly) and a batch of fewer than 4 designs per worker (a pattern-search poll, a lock-step
+    refinement step) goes one design per task. Two tasks per worker, not 4: a Dask task costs its
+    worker and nanny ~4 ms of CPU outside the designs (serialisation, transitions), ~1 ms per
+    design at 4 designs per task against ~17 ms per warm design (issue 13,
+    ``studies/bench_study.py``, 32-design rounds: 0.2–1.2 ms at 4 per task, 0.4–0.8 ms at 8)."""
     cap = int(getattr(executor, "gearopt_batch", 1) or 1)
     workers = int(getattr(executor, "gearopt_workers", 1) or 1)
-    return max(1, min(cap, -(-n_pending // (4 * workers))))
+    return max(1, min(cap, n_pending // (2 * workers)))
 
 
 def _start_time(pid: int) -> str | None:
