@@ -95,10 +95,14 @@ def cantilever_compliance(tables: SliceTables, base_radius, half_angle_base, rol
     """(c_b, c_s, c_a) [m²/N] per unit face width along the load, for a load along the line of
     action at roll distance ``roll`` [m] (any shape), plane stress E (the caller applies plane
     strain); the formulas of the module docstring."""
+    aL, hL, yL = load_point(base_radius, half_angle_base, roll)
+    return _cantilever_terms(tables, np.cos(aL), -np.sin(aL), hL, yL, youngs_modulus, poisson_ratio)
+
+
+def _cantilever_terms(tables: SliceTables, ca, sa, hL, yL, youngs_modulus, poisson_ratio):
+    """(c_b, c_s, c_a) from cos α1, sin α1 (α1 = −αL) and the load point (hL, yL)."""
     E, nu = youngs_modulus, poisson_ratio
     G = E / (2 * (1 + nu))
-    aL, hL, yL = load_point(base_radius, half_angle_base, roll)
-    ca, sa = np.cos(aL), -np.sin(aL)  # cos α1, sin α1 with α1 = −αL
     eL = np.clip(yL - tables.y0, 0.0, tables.eta[-1])
     j0, j1, j2 = (np.interp(eL, tables.eta, tables.jb[k]) for k in range(3))
     ja = np.interp(eL, tables.eta, tables.ja)
@@ -134,7 +138,11 @@ def sainsot_foundation_compliance(root_radius, root_half_angle, hfi, base_radius
     root-circle arc of the tooth between the fillets, X* from :data:`SAINSOT_COEFFICIENTS` at
     (hfi, θf)."""
     aL, hL, yL = load_point(base_radius, half_angle_base, roll)
-    a1 = -aL
+    return _sainsot_terms(root_radius, root_half_angle, hfi, -aL, hL, yL, youngs_modulus)
+
+
+def _sainsot_terms(root_radius, root_half_angle, hfi, a1, hL, yL, youngs_modulus):
+    """c_f from α1 = −αL and the load point (hL, yL)."""
     th = root_half_angle
     A, B, C, D, Ec, Fc = SAINSOT_COEFFICIENTS.T
     L, M, P, Q = A / th**2 + B * hfi**2 + C * hfi / th + D / th + Ec * hfi + Fc
@@ -151,30 +159,13 @@ def point_compliance(tables: SliceTables, base_radius, half_angle_base, roll, yo
     1), c_b, c_s, c_a of :func:`cantilever_compliance` and c_f of
     :func:`sainsot_foundation_compliance`, by the same operations in the same order, so equal to
     them bit for bit (tests/test_design_structure.py); the half thickness is :func:`load_point`'s."""
-    E, nu = youngs_modulus, poisson_ratio
-    G = E / (2 * (1 + nu))
     rb, a2 = base_radius, half_angle_base
     roll = np.asarray(roll, dtype=float)
     aL = a2 - roll / rb
     sin_l, cos_l = np.sin(aL), np.cos(aL)
-    hL, yL = rb * sin_l + roll * cos_l, rb * cos_l - roll * sin_l  # load_point
-    # cantilever
-    ca, sa = cos_l, -sin_l
-    eL = np.clip(yL - tables.y0, 0.0, tables.eta[-1])
-    j0, j1, j2 = (np.interp(eL, tables.eta, tables.jb[k]) for k in range(3))
-    ja = np.interp(eL, tables.eta, tables.ja)
-    d = hL * sa
-    cb = (ca**2 * (eL**2 * j0 - 2 * eL * j1 + j2) - 2 * ca * d * (eL * j0 - j1) + d**2 * j0) / E
-    cs = 1.2 * ca**2 * ja / G
-    cx = sa**2 * ja / E
-    # Sainsot foundation
-    a1 = -aL
-    th = root_half_angle
-    A, B, C, D, Ec, Fc = SAINSOT_COEFFICIENTS.T
-    L, M, P, Q = A / th**2 + B * hfi**2 + C * hfi / th + D / th + Ec * hfi + Fc
-    t1 = np.tan(a1)
-    uf = yL - hL * t1 - root_radius
-    r = uf / (2 * root_radius * th)
-    cf = np.cos(a1) ** 2 / E * (L * r**2 + M * r + P * (1 + Q * t1 ** 2))
+    hL, yL = rb * sin_l + roll * cos_l, rb * cos_l - roll * sin_l  # load_point's, its sine and cosine once
+    cb, cs, cx = _cantilever_terms(tables, cos_l, -sin_l, hL, yL, youngs_modulus, poisson_ratio)
+    cf = _sainsot_terms(root_radius, root_half_angle, hfi, -aL, hL, yL, youngs_modulus)
+    nu = poisson_ratio
     f = (1 - nu**2) if plane_strain else 1.0
     return f * (cb + cx + cf) + cs, hL
