@@ -60,8 +60,8 @@ import numpy as np
 
 from gearopt.errors import InputError
 from gearopt.ltca.slice_compliance import (SAINSOT_COEFFICIENTS, SAINSOT_HFI_RANGE, SliceTables,  # noqa: F401
-                                           cantilever_compliance, load_point, sainsot_foundation_compliance,
-                                           slice_tables)
+                                           cantilever_compliance, load_point, point_compliance,
+                                           sainsot_foundation_compliance, slice_tables)
 from gearopt.toothform import tooth_form
 
 MODELS = ("potential_energy", "iso6336")
@@ -148,9 +148,10 @@ def tooth_compliance(sec: ToothSection, roll, plane_strain: bool = True):
     Cornell 1981 and Tian 2004 §3.3, and the plane-strain FE referee :mod:`gearopt.fe.tooth2d`)
     E is replaced by E/(1 − ν²) in the bending, compression and foundation terms; the shear term
     keeps G. Plane stress (``False``) is 1/(1 − ν²) = 1.099 times more compliant in those terms."""
-    cb, cs, ca = tooth_slice_compliance(sec, roll)
-    f = (1 - sec.poisson_ratio**2) if plane_strain else 1.0
-    return f * (cb + ca + fillet_foundation_compliance(sec, roll)) + cs
+    # the terms of tooth_slice_compliance and fillet_foundation_compliance in one pass (their load
+    # point computed once), the same operations: equal bit for bit (tests/test_design_structure.py)
+    return point_compliance(sec.tables, sec.base_radius, sec.half_angle_base, roll, sec.youngs_modulus,
+                            sec.poisson_ratio, sec.root_radius, sec.root_half_angle, sec.hfi, plane_strain)[0]
 
 
 def half_thickness(sec: ToothSection, roll):

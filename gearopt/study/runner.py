@@ -392,11 +392,16 @@ POOL_BATCH = 1
 
 def batch_size(executor, n_pending: int) -> int:
     """Designs per executor task for ``n_pending`` designs: at most the executor's
-    ``gearopt_batch`` (set by :func:`open_executor`; 1 for any other executor), and small enough
-    that every worker gets about 4 tasks (so the last ones do not leave workers idle)."""
+    ``gearopt_batch`` (set by :func:`open_executor`; 1 for any other executor), and at most
+    n / (2 workers), so every worker gets at least 2 tasks (the last one leaves the others idle
+    briefly) and a batch of fewer than 4 designs per worker (a pattern-search poll, a lock-step
+    refinement step) goes one design per task. Two tasks per worker, not 4: a Dask task costs its
+    worker and nanny ~4 ms of CPU outside the designs (serialisation, transitions), ~1 ms per
+    design at 4 designs per task against ~17 ms per warm design (issue 13,
+    ``studies/bench_study.py``, 32-design rounds: 0.2–1.2 ms at 4 per task, 0.4–0.8 ms at 8)."""
     cap = int(getattr(executor, "gearopt_batch", 1) or 1)
     workers = int(getattr(executor, "gearopt_workers", 1) or 1)
-    return max(1, min(cap, -(-n_pending // (4 * workers))))
+    return max(1, min(cap, n_pending // (2 * workers)))
 
 
 def _start_time(pid: int) -> str | None:
@@ -556,23 +561,34 @@ def run_doe(study: Study, store: ResultStore | None, executor: Executor, *, meth
         r = dict(r)
         r["index"], r["source"] = t.index, t.source  # a design shared by two plan rows keeps each index
         rows.append(r)
-    return tidy_columns(pd.DataFrame(rows), study)
+    if not rows:
+        return tidy_columns(pd.DataFrame(rows), study)
+    # the frame built in reading order at once (= tidy_columns(pd.DataFrame(rows)), without the copy)
+    return pd.DataFrame(rows, columns=tidy_order(dict.fromkeys(k for r in rows for k in r), study))
+
+
+def tidy_order(columns, study: Study | None = None) -> list:
+    """``columns`` in reading order: id, index, source, variables, status, reason, objectives,
+    constraints, merit, outputs, timings."""
+    columns = list(columns)
+    have = set(columns)
+    first = ["design_id", "index", "source"] + (study.space.names if study else [])
+    first += ["status", "reason", "failed_stage"]
+    fg = [c for c in columns if c.startswith(("f_", "g_"))] + ["feasible", "merit"]
+    times = [c for c in columns if c.startswith("time_")]
+    tail = times + ["study_key"]
+    cols = [c for c in first + fg if c in have]
+    placed = set(cols) | set(tail)
+    cols += [c for c in columns if c not in placed]
+    cols += [c for c in tail if c in have]
+    return cols
 
 
 def tidy_columns(df: pd.DataFrame, study: Study | None = None) -> pd.DataFrame:
-    """Columns in reading order: id, index, source, variables, status, reason, objectives,
-    constraints, merit, outputs, timings."""
+    """Columns in reading order (:func:`tidy_order`)."""
     if df.empty:
         return df
-    first = ["design_id", "index", "source"] + (study.space.names if study else [])
-    first += ["status", "reason", "failed_stage"]
-    fg = [c for c in df.columns if c.startswith(("f_", "g_"))] + ["feasible", "merit"]
-    times = [c for c in df.columns if c.startswith("time_")]
-    tail = times + ["study_key"]
-    cols = [c for c in first + fg if c in df.columns]
-    cols += [c for c in df.columns if c not in cols and c not in tail]
-    cols += [c for c in tail if c in df.columns]
-    return df[cols]
+    return df[tidy_order(df.columns, study)]
 
 
 def results_frame(store: ResultStore, study: Study | None = None) -> pd.DataFrame:
