@@ -117,3 +117,30 @@ def test_dask_plugin_tunes_the_workers_unless_switched_off(monkeypatch):
                     (state,) = c.run(_worker_state).values()
         assert state["tick"] == tick
         assert state["profile_running"] is (env == "0")
+
+
+def test_designs_in_threads_of_one_process_keep_their_own_warnings(monkeypatch):
+    """A Dask worker with several threads runs designs in threads of one process; each record
+    keeps exactly the warnings its own design raised (warnings.catch_warnings is process-wide:
+    without evaluate_design's lock the overlapping designs lose or swap them)."""
+    import time
+    import warnings
+
+    from gearopt.study import evaluate as ev
+
+    def chain(task):
+        for _ in range(3):
+            warnings.warn(f"design {task.design_id}", UserWarning)
+            time.sleep(0.02)  # the other thread's design starts meanwhile
+        return {"design_id": task.design_id, "status": "ok"}
+
+    monkeypatch.setattr(ev, "_evaluate_design", chain)
+
+    class Task:
+        def __init__(self, i):
+            self.design_id, self.index, self.source, self.values = f"d{i}", i, "doe", ()
+            self.settings = None
+
+    with ThreadPoolExecutor(4) as ex:
+        recs = list(ex.map(ev.evaluate_design, [Task(i) for i in range(8)]))
+    assert [r["warnings"] for r in recs] == [f"UserWarning: design d{i}" for i in range(8)]

@@ -107,7 +107,9 @@ def test_stage_equals_the_unoptimised_reference_design_after_design(cases, monke
         assert np.all(np.abs(ta - tb) <= 1e-12 * scale), (name, np.max(np.abs(ta - tb) / scale))
         sa, sb = a.solution, b.solution
         S = sb.x_scale[:, None, None]
-        assert np.max(np.abs(sa.nodes - sb.nodes) / S) <= 1e-11, name  # measured <= 2e-14
+        # the rootfinder's abstol on the scaled residual is 1e-10: nodes agree to that; measured
+        # <= 2e-14 (seed, modified), 3.7e-11 (mn 8 17/103 with the body-coupled LTCA of issue 12)
+        assert np.max(np.abs(sa.nodes - sb.nodes) / S) <= 1e-10, name
         # the multipliers: the reference from the loop monodromy of the reference solution
         prob, null = _problem(model, sb)
         M_ref = _loop_monodromy(prob, sb, null)

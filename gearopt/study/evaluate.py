@@ -26,6 +26,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import threading
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -361,6 +362,14 @@ class DesignTimeout(Exception):
     """Raised inside a design's evaluation when its wall-time budget is spent."""
 
 
+#: one design at a time per process: ``warnings.catch_warnings`` swaps process-wide state, so two
+#: designs evaluated at once in threads of one process (a Dask worker started with more than one
+#: thread) would lose or exchange each other's warnings; the chain holds the GIL most of the time,
+#: so the threads gain little by overlapping (start Dask workers with ``--nthreads 1`` and more
+#: processes for throughput)
+_ONE_DESIGN = threading.Lock()
+
+
 def evaluate_design(task: DesignTask) -> dict:
     """Run the chain for one design; never raises (a failure is a record with its reason; a
     design past ``settings.design_timeout_s`` is failed with reason "timeout: ...").
@@ -368,6 +377,11 @@ def evaluate_design(task: DesignTask) -> dict:
     The warnings raised while it runs (a friction law extrapolated, ...) are not printed but kept
     in the record's ``warnings`` column: the distinct ``"Category: message"`` lines joined by
     newlines ("" when none), for the report's validity section."""
+    with _ONE_DESIGN:
+        return _evaluate_capturing(task)
+
+
+def _evaluate_capturing(task: DesignTask) -> dict:
     import warnings
 
     from gearopt.friction import reset_range_warnings

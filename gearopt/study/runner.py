@@ -569,14 +569,16 @@ def run_doe(study: Study, store: ResultStore | None, executor: Executor, *, meth
 
 def tidy_order(columns, study: Study | None = None) -> list:
     """``columns`` in reading order: id, index, source, variables, status, reason, objectives,
-    constraints, merit, outputs, timings."""
+    constraints, merit, outputs, warnings, timings (the same order whatever record came first:
+    a store's parts begin with the first design to finish, which may be a failed one without
+    outputs)."""
     columns = list(columns)
     have = set(columns)
     first = ["design_id", "index", "source"] + (study.space.names if study else [])
     first += ["status", "reason", "failed_stage"]
     fg = [c for c in columns if c.startswith(("f_", "g_"))] + ["feasible", "merit"]
     times = [c for c in columns if c.startswith("time_")]
-    tail = times + ["study_key"]
+    tail = ["warnings"] + times + ["study_key"]
     cols = [c for c in first + fg if c in have]
     placed = set(cols) | set(tail)
     cols += [c for c in columns if c not in placed]
