@@ -362,11 +362,12 @@ class DesignTimeout(Exception):
     """Raised inside a design's evaluation when its wall-time budget is spent."""
 
 
-#: one design at a time per process: ``warnings.catch_warnings`` swaps process-wide state, so two
-#: designs evaluated at once in threads of one process (a Dask worker started with more than one
-#: thread) would lose or exchange each other's warnings; the chain holds the GIL most of the time,
-#: so the threads gain little by overlapping (start Dask workers with ``--nthreads 1`` and more
-#: processes for throughput)
+#: one design at a time per process. Two designs at once in threads of one process (a Dask worker
+#: started with more than one thread) would share the process's kept CasADi rootfinders (a Dask
+#: worker with 2 threads: NaN in the Newton solves and a crashed worker, restarted by its nanny,
+#: on 16 seed-study designs; none with this lock) and ``warnings.catch_warnings``' process-wide
+#: state (lost or exchanged warnings: tests/test_dask_workers.py). The chain holds the GIL most of
+#: the time, so the threads gain little by overlapping: start Dask workers with ``--nthreads 1``.
 _ONE_DESIGN = threading.Lock()
 
 
