@@ -156,6 +156,18 @@ def _check_face_resolution(geom, grid) -> None:
                      f"path of contact of {g_alpha * 1e3:.3g} mm: the loads along the contact lines are not resolved")
 
 
+def _warn_outside_validated(geom, model: str) -> None:
+    """:class:`gearopt.ltca.flexibility.StiffnessRangeWarning` where the model is used outside
+    the range it was validated in against the FE referee."""
+    from gearopt.ltca.flexibility import StiffnessRangeWarning, stiffness_range_message
+
+    msg = stiffness_range_message(geom, model)
+    if msg is not None:
+        import warnings
+
+        warnings.warn(StiffnessRangeWarning(msg), stacklevel=3)
+
+
 def prepare_cycle(inp, geom, op, *, n_positions: int = 24, n_points: int = 40,
                   model: str | None = None, hertz: str = "linearised",
                   coupling_length: float | None = None, separations=None,
@@ -175,6 +187,7 @@ def prepare_cycle(inp, geom, op, *, n_positions: int = 24, n_points: int = 40,
             raise InputError(key, v, f"an integer >= {lo}")
     grid, z, e, source = _separations(inp, geom, int(n_positions), int(n_points), separations)
     _check_face_resolution(geom, grid)
+    _warn_outside_validated(geom, model)
     # partial boundary segments act through their Hertz compliance; the iso6336 model has none,
     # so it keeps whole segments (the grid's in-mesh mask)
     frac = segment_fraction(geom, grid) if model != "iso6336" else grid.in_mesh.astype(float)
@@ -218,10 +231,10 @@ def prepare_cycle(inp, geom, op, *, n_positions: int = 24, n_points: int = 40,
         from gearopt.fe.ltca_fe import ExperimentalModelWarning, fe_structural
 
         warnings.warn(ExperimentalModelWarning(
-            "[ltca] model = 'fe' is experimental: per tooth it agrees with the 2-D FE referee within ~2.5 %, and the "
-            "default slice model (with its body coupling and λ, fitted partly to this FE) within 3.5 % in mean mesh "
-            "stiffness, 6 % in loaded TE p-p, 9 % in k p-p and 1 % in KHβ on three pairs, and the point compliance "
-            "changes by up to 2.4–2.8 % (tooth tip) when the mesh is refined ×2 along the face (README 'Stiffness models')"), stacklevel=2)
+            "[ltca] model = 'fe' is experimental: per tooth it agrees with the 2-D FE referee within ~2.5 %, its "
+            "single-tooth compliance changes by <= 1.5 % when the mesh is refined x2 in any direction and its LTCA "
+            "figures by <= 0.5 %, but it models the blank as a solid disc to the bore (no web or rim) and has no "
+            "measured referee of its own (README 'Stiffness models')"), stacklevel=2)
 
         # the solves take each position's potential contacts only (compact_dense below): no need to
         # decouple the other points in a copy of the kept F

@@ -67,6 +67,33 @@ from gearopt.toothform import tooth_form
 MODELS = ("potential_energy", "iso6336")
 HERTZ_MODES = ("linearised", "iterated")
 
+#: the largest reference helix angle [deg] of the pairs on which the default model (with its body
+#: coupling and λ rule) agrees with the 3-D FE referee within issue 12's limits (mean k and KHβ
+#: 5 %, loaded TE p-p 10 %): the seed pair 16.43°, mn 8 17/103 15.8°, mn 4 23/67 12° (the λ fit),
+#: spur mn 5 25/50 (studies/fe_calibration.py, studies/fe_holdout.py). On the hold-out pairs at
+#: β 20° (mn 3, 31/59) and 25° (mn 2.5, 40/80) it was outside them (module docstring of
+#: studies/fe_holdout.py).
+VALIDATED_HELIX_DEG = 16.5
+
+
+class StiffnessRangeWarning(UserWarning):
+    """The default slice model used outside the range in which it was validated against the 3-D
+    FE referee (:data:`VALIDATED_HELIX_DEG`): shown once per run by the CLI and counted in the
+    study report's validity section."""
+
+
+def stiffness_range_message(geom, model: str) -> str | None:
+    """The :class:`StiffnessRangeWarning` text for ``model`` on the pair ``geom``, or None inside
+    the validated range (the FE and ISO models: None)."""
+    beta = abs(math.degrees(geom.helix_angle))
+    if model != "potential_energy" or beta <= VALIDATED_HELIX_DEG:
+        return None
+    return (f"[ltca] model = 'potential_energy' at a helix angle of {beta:.4g} deg: against the 3-D FE referee "
+            f"([ltca] model = 'fe') it is validated within 5 % in mean mesh stiffness and KHβ and 10 % in loaded "
+            f"TE p-p for helix angles 0-{VALIDATED_HELIX_DEG:g} deg; on pairs at 20 and 25 deg it was 9-10 % stiffer, "
+            "with KHβ 8-16 % and loaded TE p-p 3-19 % high (studies/fe_holdout.py): check the figures you rely on "
+            "with model = 'fe'")
+
 # ----------------------------------------------------------------------------------------------
 # tooth section of one gear
 

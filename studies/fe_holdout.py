@@ -1,0 +1,82 @@
+"""The default (slice) model against the 3-D FE referee on pairs that no fit or model choice of
+issue 12 used (the hold-out check of ``studies/fe_calibration.py``'s table).
+
+Pairs (``studies/holdout_pairs/*.toml``, line load about 300 N/mm, no micro-geometry): C mn 3,
+31/59, β 20°, b 30; D spur mn 5, 25/50, b 50; E mn 2.5, 40/80, β 25°, b 25. Per pair and model:
+mean k and k p-p (N/µm, the mesh stiffness along the line of action per the whole face width,
+as ``MeshCycleResult``), loaded TE p-p (µm) and KHβ under an in-plane misalignment equal to the
+aligned FE run's mean loaded TE; then slice − FE in % of the FE. The issue's acceptance is
+|Δ| ≤ 5 % (mean k, KHβ) and ≤ 10 % (TE p-p).
+
+    .venv/bin/python studies/fe_holdout.py [--cache-dir DIR] [FILE.toml ...]
+
+The FE influence of each new pair is built on first use (~1–3 min per pair) and cached.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tomllib
+import warnings
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+COLUMNS = ("mean_k", "k_pp", "te_pp", "khb")
+LIMITS = {"mean_k": 5.0, "te_pp": 10.0, "khb": 5.0}  # issue 12's acceptance, % of the FE
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("files", nargs="*", type=Path, default=sorted((HERE / "holdout_pairs").glob("*.toml")))
+    ap.add_argument("--cache-dir", help="FE cache folder (its fe-influence sub-folder holds the entries)")
+    ap.add_argument("--points", type=int, default=20)
+    ap.add_argument("--positions", type=int, default=24)
+    args = ap.parse_args(argv)
+    if args.cache_dir:
+        os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
+
+    import pandas as pd
+    from fe_calibration import figures, with_keys
+
+    from gearopt.config import parse_input
+    from gearopt.fe.ltca_fe import ExperimentalModelWarning
+    from gearopt.geometry import operating_point, pair_geometry
+    from gearopt.ltca.cycle import mesh_cycle
+
+    warnings.simplefilter("ignore", ExperimentalModelWarning)
+    kw = dict(n_positions=args.positions, n_points=args.points)
+    rows = []
+    for f in args.files:
+        data = tomllib.loads(f.read_text())
+        inp = parse_input(data, f.parent)
+        g = pair_geometry(inp)
+        op = operating_point(inp, g)
+        fe = mesh_cycle(inp, g, op, model="fe", **kw)
+        inp_m = parse_input(with_keys(data, errors={"misalignment_in_plane_um": fe.mean_loaded_te * 1e6}), f.parent)
+        for model in ("fe", "potential_energy"):
+            r = fe if model == "fe" else mesh_cycle(inp, g, op, model=model, **kw)
+            rm = mesh_cycle(inp_m, g, op, model=model, **kw)
+            fig = figures(r, rm)
+            rows.append({"pair": f.stem, "model": "fe" if model == "fe" else "default",
+                         **{c: fig[c] for c in COLUMNS}})
+        print(f"{f.stem}: {data.get('name', '')} done", flush=True)
+    df = pd.DataFrame(rows)
+    pd.set_option("display.width", 200)
+    print("\n" + df.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+    print("\ndefault − FE (% of the FE); limits:", LIMITS)
+    fe_t = df[df.model == "fe"].set_index("pair")
+    ok = True
+    for _, s in df[df.model == "default"].iterrows():
+        d = {c: 100 * (s[c] / fe_t.loc[s.pair, c] - 1) for c in COLUMNS}
+        flags = [c for c, lim in LIMITS.items() if abs(d[c]) > lim]
+        ok &= not flags
+        print(f"  {s.pair:>3}: " + "  ".join(f"{c} {d[c]:+6.1f}" for c in COLUMNS)
+              + (f"   outside: {', '.join(flags)}" if flags else "   within"))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
