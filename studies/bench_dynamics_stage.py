@@ -41,23 +41,27 @@ TIMES: dict = defaultdict(float)  # exclusive CPU time per part (a part's own, w
 _STACK: list = []  # [key, start, time spent in wrapped callees] of the open wrapped calls
 
 #: the parts of the stage: (owner, attribute, key); a part called inside another is subtracted
-#: from it, so the parts and "rest" add up to the stage
+#: from it, so the parts and "rest" add up to the stage. A function is wrapped in the module whose
+#: namespace its callers look it up in (where it is defined, or where it is imported by name; a
+#: key may have several), not in the re-exporting gearopt.dynamics.periodic / gearopt.friction
 PARTS = [
     (P.PeriodicProblem, "_run", "rootfinder"),
     ("gearopt.dynamics.build", "build_model", "build_model"),
     ("gearopt.friction", "friction_context", "friction_context"),
-    ("gearopt.friction", "dynamic_friction_terms", "friction terms"),
+    ("gearopt.friction_dynamics", "dynamic_friction_terms", "friction terms"),
     ("gearopt.friction_sampling", "_build", "friction sampling build"),
     (DynamicModel, "static_state", "static state"),
-    (P, "harmonic_guess", "harmonic guess"),
-    (P, "guess_from_function", "guess at the nodes"),
+    ("gearopt.dynamics.periodic_solve", "harmonic_guess", "harmonic guess"),
+    ("gearopt.dynamics.periodic_solve", "guess_from_function", "guess at the nodes"),
+    ("gearopt.dynamics.periodic_guess", "guess_from_function", "guess at the nodes"),
     (DynamicModel, "excitation_values", "excitation values"),
-    (P, "with_multipliers", "floquet"),
-    (P, "numpy_call", "casadi numpy calls"),
+    ("gearopt.dynamics.periodic_model", "with_multipliers", "floquet"),
+    ("gearopt.dynamics.periodic_problem", "numpy_call", "casadi numpy calls"),
+    ("gearopt.dynamics.periodic_guess", "numpy_call", "casadi numpy calls"),
     ("gearopt.guards", "check_collocation_memory", "memory guard"),
     (P.PeriodicProblem, "solve", "solve (outside rootfinder)"),
     ("gearopt.dynamics.friction_loop", "dynamic_terms_of", "dynamic state for friction"),
-    (P, "periodic_solution", "periodic_solution (rest)"),
+    ("gearopt.dynamics.periodic_model", "periodic_solution", "periodic_solution (rest)"),
 ]
 
 
@@ -141,12 +145,12 @@ def main() -> None:
     for owner, name, key in PARTS[1:]:
         _wrap(owner, name, key)
     import gearopt.dynamics.friction_loop as fl_mod
-    from gearopt.dynamics import periodic as per_mod
+    from gearopt.dynamics import periodic_model as per_mod
 
     fl_mod.periodic_solution = per_mod.periodic_solution  # the loop's own imported names
     fl_mod.with_multipliers = per_mod.with_multipliers
     rows = run_stages(stage, a.repeat)
-    keys = [k for _, _, k in PARTS]
+    keys = list(dict.fromkeys(k for _, _, k in PARTS))
     med = {k: statistics.median(t.get(k, 0.0) for _, t, _ in rows) for k in keys}
     wall = statistics.median(w for w, _, _ in rows)
     print(f"stage broken into parts (exclusive CPU, median of {a.repeat} stages, wrapped; stage {wall * 1e3:.2f} ms):")

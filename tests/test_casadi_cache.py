@@ -8,6 +8,7 @@ import pytest
 from gearopt.config import load_input
 from gearopt.dynamics import casadi_cache as cc
 from gearopt.dynamics import periodic as P
+from gearopt.dynamics import periodic_problem
 from gearopt.excitation import MeshExcitation
 from gearopt.geometry import operating_point, pair_geometry
 from gearopt.spectrum import FourierSeries
@@ -33,7 +34,7 @@ def model(seed_path):
 def cache(tmp_path, monkeypatch):
     # the cache holds the rootfinders with the differentiated Jacobian (the structural one is
     # built in ~0.02 s, faster than any load: gearopt.dynamics.colloc_jacobian)
-    monkeypatch.setattr(P, "DEFAULT_JACOBIAN", "ad")
+    monkeypatch.setattr(periodic_problem, "DEFAULT_JACOBIAN", "ad")  # where get_problem reads it
     monkeypatch.setenv("GEAROPT_CACHE_DIR", str(tmp_path))
     cc.clear_memory()
     P._build_problem.cache_clear()

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from gearopt.dynamics import periodic as P
+from gearopt.dynamics import periodic_problem
 
 
 def _duffing_rhs(x, u, p, eps):
@@ -102,7 +103,7 @@ def test_gear_orbit_with_either_jacobian(seed_path, monkeypatch):
     model = build_model(inp, g, op, ex)
     sols = {}
     for jac in ("structural", "ad"):
-        monkeypatch.setattr(P, "DEFAULT_JACOBIAN", jac)
+        monkeypatch.setattr(periodic_problem, "DEFAULT_JACOBIAN", jac)  # where get_problem reads it
         monkeypatch.setenv("GEAROPT_CACHE_DIR", "off")
         sols[jac] = P.periodic_solution(model, None, n_intervals=8, degree=2)
     a, b = sols["structural"], sols["ad"]

@@ -24,8 +24,10 @@ import numpy as np
 import pytest
 
 from gearopt import friction as fr
+from gearopt import friction_dynamics
 from gearopt import spectrum
 from gearopt.config import load_input
+from gearopt.dynamics import collocation, periodic_guess
 from gearopt.dynamics import periodic as P
 from gearopt.dynamics.friction_loop import friction_loop
 from gearopt.dynamics.model import build_model
@@ -61,7 +63,7 @@ def cases():
 
 
 def _reference_mode(monkeypatch):
-    direct = fr.dynamic_friction_terms
+    direct = friction_dynamics.dynamic_friction_terms
 
     def unsampled(ctx, time, force, lam, **kw):
         return direct(ctx, time, force, lam, sampled=False)
@@ -76,9 +78,12 @@ def _reference_mode(monkeypatch):
         th = wn[:, None] * tt[None, :]
         return np.cos(th), np.sin(th)
 
-    monkeypatch.setattr(fr, "dynamic_friction_terms", unsampled)
-    monkeypatch.setattr(P, "_state_basis", basis)
-    monkeypatch.setattr(P, "_harmonic_trig", trig)
+    # patched where they are defined and looked up (friction_loop imports dynamic_friction_terms
+    # from gearopt.friction_dynamics when called; PeriodicSolution.state and harmonic_guess call
+    # the other two in their own modules): a patch of the re-exports would change nothing
+    monkeypatch.setattr(friction_dynamics, "dynamic_friction_terms", unsampled)
+    monkeypatch.setattr(collocation, "_state_basis", basis)
+    monkeypatch.setattr(periodic_guess, "_harmonic_trig", trig)
     monkeypatch.setattr(spectrum, "_kept_trig", lambda fs, t, d, key, tkey: fs._trig(t, d))
 
 

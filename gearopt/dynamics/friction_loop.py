@@ -72,7 +72,7 @@ def dynamic_terms_of(model, ctx, sol: PeriodicSolution, friction: FrictionTerms,
     contact force; the mesh force with mesh_damping "always"), λ(t) =
     relative_displacement of the gear model, at ``n_samples`` uniform times over the period."""
     from gearopt.dynamics import model as gear_model
-    from gearopt.friction import dynamic_friction_terms
+    from gearopt.friction_dynamics import dynamic_friction_terms
 
     t = np.arange(int(n_samples)) * model.period / int(n_samples)
     x = sol.state(t)
@@ -109,7 +109,7 @@ def friction_loop(model, ctx, *, initial: FrictionTerms | None = None, tol: floa
     **solve_kw :
         Passed to :func:`gearopt.dynamics.periodic.periodic_solution` (n_intervals, degree, eps...).
     """
-    from gearopt.friction import dynamic_friction_terms
+    from gearopt.friction_dynamics import dynamic_friction_terms
 
     if not 0 < relaxation <= 1:
         raise InputError("relaxation", relaxation, "a number in (0, 1]")
