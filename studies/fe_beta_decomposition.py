@@ -20,6 +20,8 @@ The default model's stiffness drifts high with the helix angle on the hold-out p
    mapped as gearopt.fe.ltca_fe): per gear, slice/FE of the uniform-load compliance 1ᵀF1 of the
    loaded points of each tooth pair (its own block: K⁻¹ + plate term vs S[0]) and of the mean
    entry between the loaded points of two pairs one pitch apart (c_x + c_p vs S[±1]).
+2b. **The gradient of the FE's neighbour coupling along the face** (:func:`cross_slopes`), which the
+   rank-one rule lacks, and in part 3 the slice's cross part with that gradient (an oracle).
 3. **The LTCA with hybrid flexibilities** (F = Σ_gear self + cross, each taken from the FE or the
    slice model; the Hertz term and the QP as the model's): mean k, k p-p, TE p-p, KHβ (under an
    in-plane misalignment equal to the FE's mean loaded TE), slice − FE in % of the FE, for the
@@ -55,6 +57,14 @@ Findings (FE caches of gearopt.fe at 3d1eadc; 24 positions × 20 points; slice �
   here) the FE's cross block means alone (rank one per pair of lines) did most of it on E (TE p-p
   +16), the rule scaled to the FE's mean little (+31), a kernel along the face (1.2 − 0.6 |Δw|/b,
   as the FE's S[±1] decays) made it worse (+74).
+- (2b) the FE's neighbour coupling has a gradient along the face on every helical pair (0 on the
+  spur pair): slope of tooth −1's response over the load's (z − b/2)/b +0.19/+0.30 (A, pinion/gear),
+  +0.34/+0.36 (seed), +0.22/+0.35 (B), +0.37/+0.40 (C), +0.46/+0.40 (E), +0.39/+0.41 (F), +0.53/+0.36
+  (G). The rule's cross part with it (oracle slopes) and the normal-section slice: C +1.1 / +5.1 /
+  +2.5 / +4.1, F +0.5 / +3.2 / +2.3 / +5.5, E 0.0 / +13.5 / +13.9 / +9.2, G −2.1 / +13.2 / +18.4 /
+  +16.5, B −2.5 / −6.7 / −2.3 / −1.0, but A −0.5 / +12.6 / +13.0 / −1.6 and the seed −1.2 / +30.7 /
+  +33.0 / −1.0 (its FE TE p-p is 3.7 nm: the seed's agreement rests on offsetting parts; with the
+  FE's own cross part it reads +15): not adoptable either.
 - (4) the normal-section slice alone: mean k within 2.6 % on every pair (seed −0.1, A 0.0, B −1.4,
   D −1.3, C +2.6, E +2.3, F +2.3, G +0.7), KHβ about halved on the hold-outs, the calibration pairs
   within every limit, but the hold-outs' TE p-p doubles (C +3.3 → +19.9, E +19.1 → +36.3, F +9.9 →
@@ -300,6 +310,44 @@ def block_rows(name, P, prep, label):
     return rows
 
 
+def cross_slopes(fi, b):
+    """{d: slope} of the FE's neighbour coupling along the face: the mean response of tooth −d to a
+    load at FE axial position z on tooth 0 (over the heights and the response positions), over its
+    mean, fitted linearly in (z − b/2)/b (by reciprocity the response of tooth +d by its position)."""
+    ns = fi.n_side
+    out = {}
+    for d in range(1, ns + 1):
+        prof = fi.S[ns - d].mean(axis=(0, 1, 2)) / fi.S[ns - d].mean()
+        out[d] = float(np.polyfit((fi.z - b / 2) / b, prof, 1)[0])
+    return out
+
+
+def sloped_cross(P, inp, geom, prep):
+    """The slice's cross part of each gear times (1 + s_d ζ), s_d the FE's :func:`cross_slopes` and ζ
+    = (z − b/2)/b the FE axial position of the point on the tooth of the larger FE index (the
+    loaded tooth 0 of S[−d]; gearopt.fe.ltca_fe: FE tooth −k on the pinion with z = b − w, +k on
+    the gear with z = w): an oracle of the FE's gradient, not a rule."""
+    pi = fe_influence(inp, geom, prep.grid)
+    b = geom.effective_face_width
+    G, nb, m = prep.grid.roll.shape
+    kk = np.repeat(np.asarray(prep.grid.pair_offset, int), m)
+    ww = np.tile(np.asarray(prep.grid.face, float), nb)
+    out, slopes = [], []
+    for i, fi in enumerate((pi.pinion, pi.gear)):
+        sl = cross_slopes(fi, b)
+        slopes.append(sl)
+        t = -kk if i == 0 else kk
+        zf = (b - ww) if i == 0 else ww
+        tp, tq = t[:, None], t[None, :]
+        zeta = (np.where(tp > tq, zf[:, None], zf[None, :]) - b / 2) / b
+        dd = np.abs(tp - tq)
+        sv = np.zeros(dd.shape)
+        for d, v in sl.items():
+            sv[dd == d] = v
+        out.append(P[f"sl_cross_{i}"] * (1 + sv * zeta))
+    return out, slopes
+
+
 def solve_with(prep, F):
     from gearopt.fe.ltca_fe import compact_dense
     from gearopt.ltca.cycle import solve_cycle
@@ -338,7 +386,7 @@ def main(argv=None) -> int:
     warnings.simplefilter("ignore", ExperimentalModelWarning)
     warnings.simplefilter("ignore", StiffnessRangeWarning)
     kw = dict(n_positions=args.positions, n_points=args.points)
-    line_rows, blk_rows, hyb_rows, table = [], [], [], []
+    line_rows, blk_rows, hyb_rows, table, slope_rows = [], [], [], [], []
     for name in args.pairs:
         data, base = load_pair(name)
         inp = parse_input(data, base)
@@ -364,7 +412,14 @@ def main(argv=None) -> int:
                     line_rows += helix_line_rows(name, inp, g, prep)
                 P = parts(inp, g, prep)
                 blk_rows += block_rows(name, P, prep, label)
-                for lab, (s0, c0, s1, c1) in HYBRIDS.items():
+                (x0, x1), slopes = sloped_cross(P, inp, g, prep)
+                P["slx_self_0"], P["slx_self_1"], P["slx_cross_0"], P["slx_cross_1"] = (
+                    P["sl_self_0"], P["sl_self_1"], x0, x1)
+                if label == "default":
+                    for i, sl in enumerate(slopes):
+                        slope_rows.append({"pair": name, "beta": beta, "gear": ("pinion", "gear")[i],
+                                           **{f"d{d}": v for d, v in sl.items()}})
+                for lab, (s0, c0, s1, c1) in {**HYBRIDS, "slice cross × FE slope": ("slx",) * 4}.items():
                     F = P[f"{s0}_self_0"] + P[f"{c0}_cross_0"] + P[f"{s1}_self_1"] + P[f"{c1}_cross_1"]
                     fig = figures(solve_with(prep, F), solve_with(prep_m, F))
                     hyb_rows.append({"pair": name, "slice": label, "variant": lab,
@@ -379,6 +434,9 @@ def main(argv=None) -> int:
         print("\n2. on the LTCA contact lines, slice / FE: self_1F1 = 1ᵀF1 of the loaded points of a tooth pair "
               "(own block), cross_d1 = mean entry between the loaded points of two pairs one pitch apart")
         print(pd.DataFrame(blk_rows).to_string(index=False, float_format=lambda x: f"{x:.3f}"))
+        print("\n2b. the FE's neighbour coupling along the face: slope of the response of tooth −d over the load's "
+              "axial position (z − b/2)/b, relative to its mean (the rule of gearopt.ltca.body_coupling: 0)")
+        print(pd.DataFrame(slope_rows).to_string(index=False, float_format=lambda x: f"{x:+.3f}"))
         print("\n3. LTCA with hybrid F, slice − FE (% of the FE)")
         print(pd.DataFrame(hyb_rows).to_string(index=False, float_format=pct))
     df = pd.DataFrame(table)
