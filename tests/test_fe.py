@@ -500,3 +500,31 @@ def test_cold_pair_builds_in_two_processes_once_each_and_equals_the_in_process_b
         np.testing.assert_allclose(a.A, b.A, rtol=1e-12, atol=0)
     again = cached_pair_influence(bodies, rhos, z, spec, cache_dir=tmp_path, parallel=True)
     assert [s for _, s in again] == ["hit", "hit"]
+
+
+def test_nested_dissection_of_a_graph_in_unconnected_parts_has_no_empty_block():
+    """A part of the graph that falls apart at a cut (the sector with the teeth ±3 of a β 30° pair,
+    mn 2 37/91 b 24, did) gets no empty separator block: an empty block tied on its start with its
+    parent and sorted after it, and the multifrontal factorisation met the child after the parent
+    (TypeError). Two unconnected 2-D lattices: every block non-empty, children before parents, and
+    the multifrontal solve equals a dense one."""
+    from scipy import sparse
+
+    from gearopt.fe.multifrontal import MultifrontalCholesky
+    from gearopt.fe.ordering import nested_dissection
+
+    nx, ny = 12, 6
+    lat = sparse.kron(sparse.eye(ny), sparse.diags([1, 1], [-1, 1], (nx, nx))) + \
+        sparse.kron(sparse.diags([1, 1], [-1, 1], (ny, ny)), sparse.eye(nx))
+    G = sparse.block_diag([lat, lat]).tocsr()  # two lattices, side by side along x, not connected
+    x, y = np.meshgrid(np.arange(nx, dtype=float), np.arange(ny, dtype=float))
+    coords = np.stack([np.r_[x.ravel(), x.ravel() + nx + 0.5], np.r_[y.ravel(), y.ravel()]])
+    d = nested_dissection(G, coords, leaf=8)
+    assert np.array_equal(np.sort(d.perm), np.arange(G.shape[0]))
+    assert np.all(d.end > d.start)
+    for t, p in enumerate(d.parent):
+        assert p < 0 or (p > t and d.start[p] >= d.end[t])
+    K = (sparse.diags(np.asarray(G.sum(axis=1)).ravel()) - G + 0.1 * sparse.eye(G.shape[0])).tocsr()
+    rhs = np.random.default_rng(5).standard_normal((G.shape[0], 3))
+    ref = np.linalg.solve(K.toarray(), rhs)
+    np.testing.assert_allclose(MultifrontalCholesky(K, d).solve(rhs), ref, rtol=0, atol=1e-10 * np.abs(ref).max())

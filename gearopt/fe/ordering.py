@@ -107,6 +107,11 @@ def nested_dissection(G, coords, *, first_separator=None, leaf: int = 64, candid
             continue
         _, below, sep = best
         s = nodes[sep]
+        if s.size == 0:  # the two parts are not connected: no separator block (an empty block
+            # would sort before or after its parent by the tie of their starts), both under ``par``
+            stack.append((nodes[below], par))
+            stack.append((nodes[~below], par))
+            continue
         out[pos - s.size: pos] = s
         blocks.append((pos - s.size, pos, par))
         pos -= s.size

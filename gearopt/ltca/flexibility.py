@@ -71,8 +71,8 @@ HERTZ_MODES = ("linearised", "iterated")
 #: coupling and λ rule) agrees with the 3-D FE referee within issue 12's limits (mean k and KHβ
 #: 5 %, loaded TE p-p 10 %): the seed pair 16.43°, mn 8 17/103 15.8°, mn 4 23/67 12° (the λ fit),
 #: spur mn 5 25/50 (studies/fe_calibration.py, studies/fe_holdout.py). On the hold-out pairs at
-#: β 20° (mn 3, 31/59) and 25° (mn 2.5, 40/80) it was outside them (module docstring of
-#: studies/fe_holdout.py).
+#: β 20°, 22°, 25° and 30° it was outside them (module docstring of studies/fe_holdout.py; the
+#: causes: studies/fe_beta_decomposition.py).
 VALIDATED_HELIX_DEG = 16.5
 
 
@@ -90,8 +90,8 @@ def stiffness_range_message(geom, model: str) -> str | None:
         return None
     return (f"[ltca] model = 'potential_energy' at a helix angle of {beta:.4g} deg: against the 3-D FE referee "
             f"([ltca] model = 'fe') it is validated within 5 % in mean mesh stiffness and KHβ and 10 % in loaded "
-            f"TE p-p for helix angles 0-{VALIDATED_HELIX_DEG:g} deg; on pairs at 20 and 25 deg it was 9-10 % stiffer, "
-            "with KHβ 8-16 % and loaded TE p-p 3-19 % high (studies/fe_holdout.py): check the figures you rely on "
+            f"TE p-p for helix angles 0-{VALIDATED_HELIX_DEG:g} deg; on four pairs at 20-30 deg it was 9-10 % stiffer, "
+            "with KHβ 8-26 % and loaded TE p-p 3-19 % high (studies/fe_holdout.py): check the figures you rely on "
             "with model = 'fe'")
 
 # ----------------------------------------------------------------------------------------------
