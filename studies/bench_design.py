@@ -195,6 +195,7 @@ class Pieces:
         import gearopt.config as config
         import gearopt.fe.ltca_fe as ltca_fe
         import gearopt.ltca.cycle as cycle
+        import gearopt.ltca.cycle_prepare as cycle_prepare
         import gearopt.ltca.structure_memo as memo
         import gearopt.rating as rating
         import gearopt.rating.loads as loads
@@ -205,7 +206,10 @@ class Pieces:
         self._wrap(config, "parse_input", "parse")
         self._wrap(variables, "apply_design", "apply")
         self._wrap(memo, "compute", "structure")
-        self._wrap(cycle, "_separations", "separations")
+        # each where its callers look it up at call time: prepare_cycle calls _separations in
+        # gearopt.ltca.cycle_prepare; the study's and the rating's stages import prepare_cycle and
+        # solve_cycle from the entry module gearopt.ltca.cycle
+        self._wrap(cycle_prepare, "_separations", "separations")
         self._wrap(ltca_fe, "compact_dense", "compact")
         self._wrap(cycle, "prepare_cycle", "prepare")
         self._wrap(cycle, "solve_cycle", "cycle", keep="study", skip=lambda: inside["rating"])

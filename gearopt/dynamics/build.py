@@ -9,9 +9,10 @@ import math
 
 import numpy as np
 
-from gearopt.dynamics.model import (MESH_DAMPING, N_P, P_BHALF, P_CMESH, P_COS, P_CS, P_CT1, P_CT2, P_GATE, P_GS,
-                                    P_I1, P_I2, P_KS, P_KT1, P_KT2, P_M1, P_M2, P_RB1, P_RB2, P_SIN, P_T1, P_T2,
-                                    P_TAN, DynamicModel, blank_inertia)
+from gearopt.dynamics.model_layout import (MESH_DAMPING, N_P, P_BHALF, P_CMESH, P_COS, P_CS, P_CT1, P_CT2, P_GATE,
+                                           P_GS, P_I1, P_I2, P_KS, P_KT1, P_KT2, P_M1, P_M2, P_RB1, P_RB2, P_SIN,
+                                           P_T1, P_T2, P_TAN)
+from gearopt.dynamics.model_type import DynamicModel, blank_inertia
 from gearopt.errors import InputError
 from gearopt.excitation import FrictionTerms, MeshExcitation
 

@@ -1,0 +1,249 @@
+"""The result of the LTCA mesh cycle: :class:`MeshCycleResult` and :func:`plot_mesh_cycle`.
+
+:class:`MeshCycleResult` holds the loads, loaded TE δ(t) [m], unloaded TE e(t) [m], mesh stiffness
+k(t) = P/(δ − e) [N/m] and tangent stiffness dP/dδ [N/m] of every position of one excitation period,
+with the cycle figures derived from them (means, peak-to-peak, harmonics at the mesh orders via
+:mod:`gearopt.spectrum`, the face load factor KHβ of ISO 6336-1 §8, the maximum Hertz pressure
+[Pa]), the Fourier excitation for the dynamics (:meth:`MeshCycleResult.excitation`) and the table
+per position (:meth:`MeshCycleResult.to_frame`, boundary units). :func:`plot_mesh_cycle` draws it
+(matplotlib imported inside).
+
+Part of :mod:`gearopt.ltca.cycle` (the public entry point, where δ, e, k, dP/dδ and KHβ are
+defined); computed by :func:`gearopt.ltca.cycle_solve.solve_cycle`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from gearopt._lazy import pandas as pd
+
+from gearopt.errors import InputError
+from gearopt.ltca.flexibility import face_spacing
+
+
+@dataclass(frozen=True)
+class MeshCycleResult:
+    """LTCA over one excitation period (SI).
+
+    Attributes
+    ----------
+    pinion_angle : (n_pos,) [rad]; time : (n_pos,) [s]; grid : ContactGrid;
+    separation : (n_pos, n_pairs, n_pts) [m], the unloaded separations z used;
+    point_load : (n_pos, n_pairs, n_pts) [N]; line_load : same [N/m] (per contact-line length);
+    contact_pressure : same [Pa], maximum Hertz pressure (0 where not in contact);
+    half_width : same [m], Hertz half-width; in_contact : same, bool;
+    gap : same [m], the gap left after loading at the potential contacts (0 elsewhere);
+    segment_lengths : same [m], contact-line length per point (boundary points partial);
+    load_share : (n_pos, n_pairs) [-]; loaded_te : δ (n_pos,) [m]; unloaded_te : e (n_pos,) [m];
+    mesh_stiffness : k = P/(δ − e) (n_pos,) [N/m]; tangent_stiffness : dP/dδ (n_pos,) [N/m];
+    contact_length : (n_pos,) [m] of contact line in contact; normal_load : P [N];
+    period : excitation period [s]; n_periods : mesh periods in it; model, solver : names;
+    separation_source : "tca" or "given"; iterations : QP solves per position;
+    solver_fallback : positions the "fast" solver did not converge at and handed to Clarabel
+    (empty when it solved every position itself).
+    """
+
+    pinion_angle: np.ndarray
+    time: np.ndarray
+    grid: object
+    separation: np.ndarray
+    point_load: np.ndarray
+    line_load: np.ndarray
+    contact_pressure: np.ndarray
+    half_width: np.ndarray
+    in_contact: np.ndarray
+    gap: np.ndarray
+    load_share: np.ndarray
+    loaded_te: np.ndarray
+    unloaded_te: np.ndarray
+    mesh_stiffness: np.ndarray
+    tangent_stiffness: np.ndarray
+    contact_length: np.ndarray
+    normal_load: float
+    period: float
+    n_periods: int
+    model: str
+    solver: str
+    separation_source: str
+    iterations: np.ndarray
+    segment_lengths: np.ndarray = None
+    solver_fallback: tuple = ()
+
+    # --- what the friction module and others read (duck-typed) ---
+    @property
+    def roll(self) -> np.ndarray:
+        return self.grid.roll
+
+    @property
+    def segment_length(self) -> np.ndarray:
+        """Contact-line length each point stands for (n_pos, n_pairs, n_pts) [m]: the grid's
+        Δw/cos βb, times the share inside the zone of action at its ends
+        (:func:`~gearopt.ltca.cycle_prepare.segment_fraction`); line load = point load / this."""
+        return self.segment_lengths
+
+    @property
+    def pair_offset(self) -> np.ndarray:
+        return self.grid.pair_offset
+
+    # --- cycle figures ---
+    @property
+    def mean_mesh_stiffness(self) -> float:
+        """Mean of k(t) [N/m], normal direction (along the flank normal, total over the face)."""
+        return float(self.mesh_stiffness.mean())
+
+    @property
+    def mean_mesh_stiffness_transverse(self) -> float:
+        """Mean mesh stiffness in ISO 6336-1's convention [N/m²]: along the transverse line of action
+        and per unit face width, k̄_n cos²βb / b (comparable with cγα; ×1e-9 gives N/(mm·µm)).
+        cos βb and b are read from the grid (Δw / segment length, n_pts Δw)."""
+        dw = face_spacing(self.grid)
+        cbb = dw / self.grid.segment_length
+        return self.mean_mesh_stiffness * cbb**2 / (dw * self.grid.face.size)
+
+    @property
+    def max_mesh_stiffness(self) -> float:
+        return float(self.mesh_stiffness.max())
+
+    @property
+    def mesh_stiffness_peak_to_peak(self) -> float:
+        return float(np.ptp(self.mesh_stiffness))
+
+    @property
+    def mean_loaded_te(self) -> float:
+        return float(self.loaded_te.mean())
+
+    @property
+    def loaded_te_peak_to_peak(self) -> float:
+        return float(np.ptp(self.loaded_te))
+
+    def _orders(self, samples, orders):
+        from gearopt.spectrum import FourierSeries
+
+        fs = FourierSeries.fit(samples, self.period)
+        idx = np.asarray(orders, int) * self.n_periods
+        if np.any(idx > fs.n_harmonics):
+            raise InputError("n_positions", self.pinion_angle.size // self.n_periods,
+                             f">= {2 * int(np.max(orders)) + 1} positions per mesh period for mesh orders up to {int(np.max(orders))}")
+        return fs.amplitudes[idx - 1]
+
+    def mesh_stiffness_harmonics(self, orders=(1, 2, 3, 4, 5)) -> np.ndarray:
+        """Amplitudes of k(t) at the given mesh orders [N/m] (:mod:`gearopt.spectrum`)."""
+        return self._orders(self.mesh_stiffness, orders)
+
+    def loaded_te_harmonics(self, orders=(1, 2, 3, 4, 5)) -> np.ndarray:
+        """Amplitudes of the loaded TE δ(t) at the given mesh orders [m]."""
+        return self._orders(self.loaded_te, orders)
+
+    @property
+    def face_load_distribution(self) -> np.ndarray:
+        """q̄(w): load per unit face width at each axial point, summed over the teeth and averaged
+        over the cycle (n_pts,) [N/m]."""
+        face = self.grid.face
+        dw = float(face[1] - face[0]) if face.size > 1 else 2.0 * float(face[0])  # Δw = b / n_pts
+        return self.point_load.sum(axis=1).mean(axis=0) / dw
+
+    @property
+    def face_load_factor(self) -> float:
+        """KHβ = max q̄(w) / mean q̄(w) (:mod:`gearopt.ltca.cycle`)."""
+        q = self.face_load_distribution
+        return float(q.max() / q.mean())
+
+    @property
+    def max_contact_pressure(self) -> float:
+        """Maximum Hertz pressure [Pa] over the points whose segment lies at least half in the zone
+        of action. A boundary point with a short partial segment carries the load of a whole
+        slice on a short length: a discretisation artefact at the ends of the contact lines that
+        does not shrink under refinement (k(t) and the loads converge; that point's pressure does
+        not), so it is left out of the maximum (``contact_pressure`` still shows it)."""
+        return _max_pressure(self.contact_pressure, self.segment_lengths / self.grid.segment_length)
+
+    def excitation(self, n_harmonics: int | None = None):
+        """k(t) and e(t) as Fourier series over the period: a
+        :class:`gearopt.excitation.MeshExcitation` that passes through the samples of every
+        position (odd or even count, :meth:`FourierSeries.fit` with ``interpolate``)."""
+        from gearopt.excitation import MeshExcitation
+        from gearopt.spectrum import FourierSeries
+
+        return MeshExcitation(FourierSeries.fit(self.mesh_stiffness, self.period, n_harmonics, interpolate=True),
+                              FourierSeries.fit(self.unloaded_te, self.period, n_harmonics, interpolate=True),
+                              float(self.normal_load))
+
+    def summary(self) -> dict:
+        """Scalar figures in boundary units (the CLI's JSON keys)."""
+        n_ord = min(5, (self.pinion_angle.size // self.n_periods - 1) // 2)
+        orders = tuple(range(1, n_ord + 1))
+        return {
+            "normal_load_N": float(self.normal_load),
+            "mean_mesh_stiffness_N_per_m": self.mean_mesh_stiffness,
+            "mean_mesh_stiffness_transverse_N_per_mm_um": self.mean_mesh_stiffness_transverse * 1e-9,
+            "max_mesh_stiffness_N_per_m": self.max_mesh_stiffness,
+            "mesh_stiffness_peak_to_peak_N_per_m": self.mesh_stiffness_peak_to_peak,
+            "mean_loaded_te_um": self.mean_loaded_te * 1e6,
+            "loaded_te_peak_to_peak_um": self.loaded_te_peak_to_peak * 1e6,
+            "unloaded_te_peak_to_peak_um": float(np.ptp(self.unloaded_te)) * 1e6,
+            "loaded_te_harmonics_um": (self.loaded_te_harmonics(orders) * 1e6).tolist() if orders else [],
+            "mesh_stiffness_harmonics_N_per_m": self.mesh_stiffness_harmonics(orders).tolist() if orders else [],
+            "max_contact_pressure_MPa": self.max_contact_pressure * 1e-6,
+            "face_load_factor": self.face_load_factor,
+        }
+
+    def to_frame(self) -> pd.DataFrame:
+        """One row per position (boundary units in the column names)."""
+        d = {
+            "pinion_angle_rad": self.pinion_angle,
+            "time_s": self.time,
+            "loaded_te_um": self.loaded_te * 1e6,
+            "unloaded_te_um": self.unloaded_te * 1e6,
+            "mesh_stiffness_N_per_m": self.mesh_stiffness,
+            "tangent_stiffness_N_per_m": self.tangent_stiffness,
+            "contact_length_mm": self.contact_length * 1e3,
+            "max_contact_pressure_MPa": np.where(self.segment_lengths >= 0.5 * self.grid.segment_length,
+                                                 self.contact_pressure, 0.0).max(axis=(1, 2)) * 1e-6,
+        }
+        for j, k in enumerate(self.grid.pair_offset):
+            d[f"load_share_pair_{int(k)}"] = self.load_share[:, j]
+        return pd.DataFrame(d)
+
+
+def _max_pressure(pressure, fraction) -> float:
+    return float(np.where(fraction >= 0.5, pressure, 0.0).max())
+
+
+# ----------------------------------------------------------------------------------------------
+# plot
+
+
+def plot_mesh_cycle(res: MeshCycleResult):
+    """k(t), the loaded and unloaded TE, and the load distribution over the plane of action
+    (line load at every position, roll distance against face position). Returns the Figure."""
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(1, 3, figsize=(15, 4.2))
+    x = res.pinion_angle / res.grid.mesh_angle
+    ax = axs[0]
+    ax.plot(x, res.mesh_stiffness * 1e-6, "o-", ms=3, label="k = P/(δ − e)")
+    ax.plot(x, res.tangent_stiffness * 1e-6, "--", lw=1, label="dP/dδ")
+    ax.set_xlabel("pinion rotation [mesh periods]")
+    ax.set_ylabel("mesh stiffness [N/µm]")
+    ax.legend()
+    ax.set_title(f"mean {res.mean_mesh_stiffness * 1e-6:.1f} N/µm, p-p {res.mesh_stiffness_peak_to_peak * 1e-6:.1f} N/µm")
+    ax = axs[1]
+    ax.plot(x, res.loaded_te * 1e6, "o-", ms=3, label="loaded TE δ")
+    ax.plot(x, res.unloaded_te * 1e6, "--", label="unloaded TE e")
+    ax.set_xlabel("pinion rotation [mesh periods]")
+    ax.set_ylabel("TE along the normal [µm]")
+    ax.legend()
+    ax.set_title(f"loaded TE p-p {res.loaded_te_peak_to_peak * 1e6:.3f} µm")
+    ax = axs[2]
+    c = res.in_contact
+    w = np.broadcast_to(res.grid.face[None, None, :], res.grid.roll.shape)
+    sc = ax.scatter(res.grid.roll[c] * 1e3, w[c] * 1e3, c=res.line_load[c] * 1e-3, s=6, cmap="viridis")
+    fig.colorbar(sc, ax=ax, label="line load [N/mm]")
+    ax.set_xlabel("roll distance from T1 [mm]")
+    ax.set_ylabel("face position w [mm]")
+    ax.set_title(f"load over the plane of action, KHβ = {res.face_load_factor:.3f}")
+    fig.suptitle(f"LTCA: P = {res.normal_load:.4g} N, model {res.model}")
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,238 @@
+"""Solving the LTCA mesh cycle at a load: :func:`solve_cycle`, :func:`mesh_cycle`, :func:`load_sweep`.
+
+:func:`solve_cycle` solves the QP of every position of a :class:`~gearopt.ltca.cycle_prepare.CyclePreparation`
+at a normal load P [N] (the Weber contact compliance linearised at the expected line load, or
+iterated), and checks the result against the tooth's failure (maximum Hertz pressure above
+:data:`PRESSURE_LIMIT` [Pa], a Hertz half-width beyond the tooth half-thickness);
+:func:`tangent_stiffness` is dP/dδ = 1ᵀ F_S⁻¹ 1 over the contact sets [N/m]. :func:`mesh_cycle` is
+the preparation and the solve in one call, :func:`load_sweep` re-uses one preparation for a list of
+loads (Harris maps).
+
+Part of :mod:`gearopt.ltca.cycle` (the public entry point, definitions of δ, e, k there).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from gearopt._lazy import pandas as pd
+
+from gearopt.errors import InputError, SolverError
+from gearopt.ltca.cycle_prepare import CyclePreparation, prepare_cycle
+from gearopt.ltca.cycle_result import MeshCycleResult, _max_pressure
+from gearopt.ltca.flexibility import hertz_half_width, hertz_point_compliance, hertz_pressure
+from gearopt.ltca.qp import solve_positions
+
+#: Default limit of the maximum Hertzian pressure [Pa]: the static capacity of case-hardened steel,
+#: σHlim ≈ 1500 MPa times the static life factor ZNT ≈ 1.6 (ISO 6336-2 Fig. 4 / Table 2) ≈ 2.4
+#: GPa, rounded up. Above it the tooth fails (pitting/plastic flow) and the elastic model is void.
+PRESSURE_LIMIT = 2.5e9
+
+
+def _check_load(load) -> float:
+    try:
+        P = float(load)
+    except (TypeError, ValueError):
+        raise InputError("load", load, "a normal load > 0", "N") from None
+    if not (math.isfinite(P) and P > 0):
+        raise InputError("load", load, "a finite normal load > 0", "N",
+                         reason="LTCA needs a load (the unloaded contact is TCA's)")
+    return P
+
+
+def _tangent_stiffness(F_blocks, contact) -> float:
+    """1ᵀ F_S⁻¹ 1 over the contact set (block by block)."""
+    k = 0.0
+    for b in range(F_blocks.shape[0]):
+        s = contact[b]
+        if s.any():
+            Fs = F_blocks[b][np.ix_(s, s)]
+            k += float(np.linalg.solve(Fs, np.ones(int(s.sum()))).sum())
+    return k
+
+
+def tangent_stiffness(F, contact) -> np.ndarray:
+    """dP/dδ = Σ_blocks 1ᵀ F_S⁻¹ 1 at every position at once [N/m] (n_pos,), for F (n_pos,
+    n_blocks, m, m) [m/N] and the contact sets (n_pos, n_blocks, m). Each block is solved as one
+    batched system: F restricted to its contact set, the identity on the open points (right-hand
+    side 0 there), so the open points drop out; equal to :func:`_tangent_stiffness` per position."""
+    s = np.asarray(contact, dtype=float)
+    M = F * s[..., :, None] * s[..., None, :]
+    idx = np.arange(s.shape[-1])
+    M[..., idx, idx] += 1.0 - s
+    x = np.linalg.solve(M, s[..., None])[..., 0]
+    return (x * s).sum(axis=(1, 2))
+
+
+def solve_cycle(prep: CyclePreparation, load: float | None = None, *, solver: str = "fast",
+                pressure_limit: float = PRESSURE_LIMIT, start=None) -> MeshCycleResult:
+    """Solve the LTCA at every position of ``prep`` at normal load ``load`` [N] (default: the
+    operating point's). Raises InputError when the load makes the tooth fail (Hertz pressure above
+    ``pressure_limit`` [Pa], or a Hertz half-width beyond the tooth half-thickness, where Weber's
+    formula loses its meaning), SolverError when a QP fails. An InputError on the load given by
+    the operating point names the torque key it comes from (gearopt.guards).
+
+    ``start``: a :class:`MeshCycleResult` of the same preparation (e.g. at another load), or
+    contact sets (n_pos, n_pairs, n_pts) bool, to warm-start the "fast" solver from (only its
+    number of passes depends on it, not the result)."""
+    from gearopt.guards import load_errors_name_torque
+
+    P0 = prep.op.normal_load if load is None else load
+    active = None
+    if start is not None:
+        active = np.asarray(getattr(start, "in_contact", start), dtype=bool)
+        if active.shape != prep.potential.shape:
+            raise InputError("start", f"shape {active.shape}", f"contact sets of shape {prep.potential.shape}")
+    with load_errors_name_torque(prep.inp, prep.op, P0):
+        return _solve_cycle(prep, P0, solver, pressure_limit, active)
+
+
+def _solve_cycle(prep: CyclePreparation, load, solver: str, pressure_limit: float, start=None) -> MeshCycleResult:
+    P = _check_load(load)
+    grid, fm = prep.grid, prep.fm
+    n_pos, nb, m = grid.roll.shape
+    seg = float(grid.segment_length)
+    # the dense F (model "fe", body coupling) has its own QPs (gearopt.fe.ltca_fe.solve_dense_positions)
+    qp_name = prep.qp(solver).name if prep.dense is None else solver
+    frac = np.where(prep.potential, prep.fraction, 1.0)  # out-of-zone points: any positive value
+    mean_len = float(prep.fraction.sum(axis=(1, 2)).mean() * seg)
+    w0 = P / mean_len
+    # the secant Weber compliance at the expected line load, every point (linearised mode), over
+    # the contact-line length each point stands for
+    H0 = hertz_point_compliance(fm, w0, prep.radius, prep.h1, prep.h2, seg) / frac
+    if fm.model != "iso6336" and not np.all(np.isfinite(H0) & (H0 > 0)):
+        raise InputError("load", P, "a load whose Hertz half-width stays below the tooth half-thickness", "N",
+                         reason="the Weber contact compliance is not positive at this line load")
+    idx = np.arange(m)
+    mask = prep.potential
+
+    fallback = set()
+    kt_fast = []
+
+    def solve(H, active=None):
+        if prep.dense is not None:  # model "fe" or the body-coupled slice model: one dense F per position
+            from gearopt.fe.ltca_fe import solve_dense_positions
+
+            p, d, gap, F, kt_d, fb = solve_dense_positions(prep.dense, H, prep.separation, mask, P, solver,
+                                                           prep._qp, active, compact=prep.dense_compact)
+            fallback.update(fb)
+            kt_fast[:] = [kt_d]
+            return p, d, gap, F
+        qp = prep.qp(solver)
+        if qp.name == "fast":  # it adds the Hertz diagonal itself: no dense copy of the blocks (F not needed)
+            F, kw = None, {"structural_blocks": prep.blocks}
+        else:
+            F = prep.blocks.copy()
+            F[..., idx, idx] += H
+            kw = {"F_blocks": F}
+        p, d, gap, sol = solve_positions(prep.k1, prep.k2, H, prep.separation, mask, P, prep.dw, qp=qp,
+                                         active=active, **kw)
+        fallback.update(getattr(sol, "fallback", ()))
+        kt_fast[:] = [getattr(sol, "tangent_stiffness", None)]
+        return p, d, gap, F
+
+    p_all, delta, gap_all, F = solve(H0, start)
+    n_it = 1
+    if fm.hertz == "iterated" and fm.model != "iso6336":
+        e_ = prep.unloaded_te
+        for _ in range(7):
+            w = np.maximum(p_all / (seg * frac), 0.1 * w0)
+            H = hertz_point_compliance(fm, w, prep.radius, prep.h1, prep.h2, seg) / frac
+            if not np.all(np.isfinite(H) & (H > 0)):
+                raise InputError("load", P, "a load whose Hertz half-width stays below the tooth half-thickness", "N")
+            p_all, d_new, gap_all, F = solve(H, p_all > 0)  # warm start: the previous contact set
+            n_it += 1
+            done = np.all(np.abs(d_new - delta) <= 1e-4 * np.maximum(d_new - e_, 1e-300))
+            delta = d_new
+            if done:
+                break
+    iters = np.full(n_pos, n_it)
+    # the fast solver's final linear solve gives 1ᵀF_S⁻¹1 of the contact set already
+    kt = kt_fast[0] if kt_fast[0] is not None else tangent_stiffness(F, (p_all > 0).reshape(F.shape[:-1]))
+    contact = p_all > 0
+    seg_len = seg * prep.fraction
+    line = np.where(contact, p_all / np.where(contact, seg_len, 1.0), 0.0)
+    ph = np.where(contact, hertz_pressure(line, prep.radius, prep.e_star), 0.0)
+    bh = np.where(contact, hertz_half_width(line, prep.radius, prep.e_star), 0.0)
+    ph_max = _max_pressure(ph, prep.fraction)
+    if ph_max > pressure_limit:
+        raise InputError("load", P, f"a load with maximum Hertz pressure <= {pressure_limit * 1e-6:.0f} MPa", "N",
+                         reason=f"the maximum contact pressure would be {ph_max * 1e-6:.0f} MPa: the flanks fail "
+                                "(beyond the static capacity; the elastic LTCA no longer applies)")
+    if fm.model != "iso6336" and np.any(bh > np.minimum(prep.h1, prep.h2)):
+        raise InputError("load", P, "a load whose Hertz half-width stays below the tooth half-thickness", "N")
+    e = prep.unloaded_te
+    approach = delta - e
+    if not np.all(approach > 0):
+        raise SolverError(qp_name, "the LTCA mesh cycle", "non-positive deflection",
+                          "δ − e <= 0 at some position (the loads carry no deflection)")
+    k = P / approach
+    share = p_all.sum(axis=2) / P
+    if not (np.all(np.isfinite(k)) and np.all(np.isfinite(delta))):
+        raise SolverError(qp_name, "the LTCA mesh cycle", "non-finite result")
+    return MeshCycleResult(
+        pinion_angle=grid.pinion_angle.copy(), time=grid.time(prep.op.input_speed), grid=grid,
+        separation=prep.separation, point_load=p_all, line_load=line, contact_pressure=ph, half_width=bh,
+        in_contact=contact, gap=gap_all, load_share=share, loaded_te=delta, unloaded_te=np.asarray(e, float),
+        mesh_stiffness=k, tangent_stiffness=kt, contact_length=np.where(contact, seg_len, 0.0).sum(axis=(1, 2)),
+        segment_lengths=seg_len,
+        normal_load=P, period=prep.period, n_periods=prep.n_periods, model=prep.model_name, solver=solver,
+        separation_source=prep.separation_source, iterations=iters, solver_fallback=tuple(sorted(fallback)),
+    )
+
+
+def mesh_cycle(inp, geom, op, *, n_positions: int = 24, n_points: int = 40, load: float | None = None,
+               model: str | None = None, solver: str = "fast", separations=None,
+               hertz: str = "linearised", coupling_length: float | None = None,
+               pressure_limit: float = PRESSURE_LIMIT) -> MeshCycleResult:
+    """LTCA over one mesh period (or the period of the separations, e.g. one revolution with pitch
+    errors) at normal load ``load`` [N] (default ``op.normal_load``).
+
+    ``model``: "potential_energy" | "iso6336" (:mod:`gearopt.ltca.flexibility`) | "fe"
+    (:mod:`gearopt.fe.ltca_fe`) | None (the input's ``[ltca] model``); ``solver``:
+    "fast" (exact active set, :mod:`gearopt.ltca.active_set`) | "clarabel" (interior point, direct)
+    | "cvxpy" (the reference); ``separations``: see
+    :func:`prepare_cycle`; ``hertz``: "linearised" | "iterated" (:class:`FlexibilityModel`);
+    ``coupling_length`` λ [m] of the face coupling (None: the working depth 2ha*·mn).
+    """
+    from gearopt.ltca.qp import SOLVERS
+
+    if solver not in SOLVERS:
+        raise InputError("solver", solver, "one of " + ", ".join(repr(s) for s in SOLVERS))
+    P = _check_load(op.normal_load if load is None else load)
+    prep = prepare_cycle(inp, geom, op, n_positions=n_positions, n_points=n_points, model=model, hertz=hertz,
+                         coupling_length=coupling_length, separations=separations, load=P)
+    return solve_cycle(prep, P, solver=solver, pressure_limit=pressure_limit)
+
+
+def load_sweep(inp, geom, op, loads, *, n_positions: int = 24, n_points: int = 40,
+               model: str | None = None, solver: str = "fast", separations=None,
+               hertz: str = "linearised", coupling_length: float | None = None,
+               pressure_limit: float = PRESSURE_LIMIT) -> pd.DataFrame:
+    """The mesh cycle at each normal load in ``loads`` [N], one row per load (for Harris maps:
+    loaded TE peak-to-peak against load). A load at which the tooth fails or the solver fails
+    gives a row with ``status`` "overload" / "solver_failure", its ``reason``, and no figures
+    (the columns are left empty for that row rather than filled with numbers)."""
+    loads = [_check_load(L) for L in np.atleast_1d(np.asarray(loads, dtype=float))]
+    if model is None:
+        model = getattr(getattr(inp, "ltca", None), "model", "potential_energy")
+    prep = None
+    rows = []
+    for P in loads:
+        if prep is None or model == "iso6336":
+            prep = prepare_cycle(inp, geom, op, n_positions=n_positions, n_points=n_points, model=model, hertz=hertz,
+                                 coupling_length=coupling_length, separations=separations, load=P)
+        row = {"normal_load_N": P}
+        try:
+            r = solve_cycle(prep, P, solver=solver, pressure_limit=pressure_limit)
+        except InputError as exc:
+            row.update(status="overload", reason=str(exc))
+        except SolverError as exc:
+            row.update(status="solver_failure", reason=str(exc))
+        else:
+            s = r.summary()
+            row.update({k: v for k, v in s.items() if not isinstance(v, list) and k != "normal_load_N"})
+            row.update(status="ok", reason="")
+        rows.append(row)
+    return pd.DataFrame(rows)
