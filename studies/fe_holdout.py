@@ -4,7 +4,9 @@ issue 12 used (the hold-out check of ``studies/fe_calibration.py``'s table).
 Pairs (``studies/holdout_pairs/*.toml``, line load about 300 N/mm, no micro-geometry): C mn 3,
 31/59, β 20°, b 30; D spur mn 5, 25/50, b 50; E mn 2.5, 40/80, β 25°, b 25; F mn 3.5, 29/71,
 β 22°, b 35 and G mn 2, 37/91, β 30°, b 20 (added by ``studies/fe_beta_decomposition.py``'s session,
-used for nothing but that check). Per pair and model:
+used for nothing but that check); H mn 4.5, 27/61, β 18°, b 45 and I mn 2.5, 33/67, β 27°, b 30
+(added by ``studies/fe_helix_candidates.py``'s session as validation pairs, before any result on them
+was looked at). Per pair and model:
 mean k and k p-p (N/µm, the mesh stiffness along the line of action per the whole face width,
 as ``MeshCycleResult``), loaded TE p-p (µm) and KHβ under an in-plane misalignment equal to the
 aligned FE run's mean loaded TE; then slice − FE in % of the FE. The issue's acceptance is
@@ -15,9 +17,11 @@ aligned FE run's mean loaded TE; then slice − FE in % of the FE. The issue's a
 The FE influence of each new pair is built on first use (~1–3 min per pair) and cached.
 
 Default − FE (%; mean k, k p-p, TE p-p, KHβ): C +8.9 / +22.6 / +3.3 / +8.0; D −1.3 / −1.3 / +3.3 /
-−4.2; E +9.8 / +43.0 / +19.1 / +15.8; F +9.2 / +30.8 / +9.9 / +10.0; G +8.6 / +34.5 / +14.6 / +26.2.
+−4.2; E +9.8 / +43.0 / +19.1 / +15.8; F +9.2 / +30.8 / +9.9 / +10.0; G +8.6 / +34.5 / +14.6 / +26.2;
+H +6.9 / −12.0 / −22.9 / +5.1; I +13.4 / +35.6 / +5.4 / +18.3.
 Where the helical bias comes from (the transverse slice, the face coupling, the body coupling):
-``studies/fe_beta_decomposition.py``.
+``studies/fe_beta_decomposition.py``; candidate fixes tried against these pairs (none validated):
+``studies/fe_helix_candidates.py``.
 """
 
 from __future__ import annotations

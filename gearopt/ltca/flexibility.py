@@ -71,8 +71,9 @@ HERTZ_MODES = ("linearised", "iterated")
 #: coupling and λ rule) agrees with the 3-D FE referee within issue 12's limits (mean k and KHβ
 #: 5 %, loaded TE p-p 10 %): the seed pair 16.43°, mn 8 17/103 15.8°, mn 4 23/67 12° (the λ fit),
 #: spur mn 5 25/50 (studies/fe_calibration.py, studies/fe_holdout.py). On the hold-out pairs at
-#: β 20°, 22°, 25° and 30° it was outside them (module docstring of studies/fe_holdout.py; the
-#: causes: studies/fe_beta_decomposition.py).
+#: β 18°, 20°, 22°, 25°, 27° and 30° it was outside them (module docstring of studies/fe_holdout.py; the
+#: causes: studies/fe_beta_decomposition.py; candidate fixes that did not validate:
+#: studies/fe_helix_candidates.py).
 VALIDATED_HELIX_DEG = 16.5
 
 
@@ -90,8 +91,8 @@ def stiffness_range_message(geom, model: str) -> str | None:
         return None
     return (f"[ltca] model = 'potential_energy' at a helix angle of {beta:.4g} deg: against the 3-D FE referee "
             f"([ltca] model = 'fe') it is validated within 5 % in mean mesh stiffness and KHβ and 10 % in loaded "
-            f"TE p-p for helix angles 0-{VALIDATED_HELIX_DEG:g} deg; on four pairs at 20-30 deg it was 9-10 % stiffer, "
-            "with KHβ 8-26 % and loaded TE p-p 3-19 % high (studies/fe_holdout.py): check the figures you rely on "
+            f"TE p-p for helix angles 0-{VALIDATED_HELIX_DEG:g} deg; on six pairs at 18-30 deg it was 7-13 % stiffer, "
+            "with KHβ 5-26 % high and loaded TE p-p -23 to +19 % off (studies/fe_holdout.py): check the figures you rely on "
             "with model = 'fe'")
 
 # ----------------------------------------------------------------------------------------------
