@@ -65,11 +65,23 @@ E F G H I; FE: seed 206.9 N/µm, TE p-p 3.7 nm; the full tables are what the fir
   E −1.2/+9.7/+12.9/+9.5, G −4.3/+7.6/+17.5/+16.3, I −0.6/+19.7/+21.2/+9.8: fails the validation
   (E, G, I in TE p-p and KHβ, F in KHβ) and the seed's TE p-p. Not adopted; the default is unchanged.
 
-What is left: the KHβ excess above ~22° is in the loaded tooth's own block (with the FE's own blocks it
-is +2.6 … +3.7 % on every pair, fe_beta_decomposition 3) and only half of it is the transverse slice;
-the TE p-p excess of E, G, I (εβ 1.35–1.73) survives a mean-correct cross term with the right face
-gradient. The training set has no pair above 20° (nor with εβ > 1.1), so any rule fitted on it
+What is left (``--hybrids``, looked at after the validation table, so a pointer, not a result): the
+finalist's cross part is good and what fails is the loaded tooth's own block. With the FE's own-tooth
+blocks and the finalist's cross part (analytic slope): C +0.3/−3.9/−4.5/+3.5, E −0.9/−3.6/−1.7/+4.6,
+G −3.0/−8.0/−2.3/+5.6, I +0.4/+7.1/+6.3/+4.8 (E, G, I within or at the KHβ limit, against
++12.9…+21.2 TE p-p and +9.5…+16.3 KHβ with its own blocks); with the FE's cross part and the
+finalist's own blocks instead C +4.4, E +19.0, G +19.5, I +16.8 in TE p-p. Inside the own block of a
+long contact line the normal-section chain has the right 1ᵀF1 (0.96 C, 0.98 G of the FE) and the
+right stiffness 1ᵀF⁻¹1 (1.01, 0.99) but the wrong shape: its point compliance is 1.15–1.24 of the
+FE's along the middle of the line and 0.5–0.9 at its ends (the tooth corners, where the line meets
+a face end: the FE's free edge of a plate is far softer than the chain's free end), and the FE's
+influence along the line is a sharp local peak on a broad plate tail (mid row 0.93 at the next point,
+0.5 at the far end on G) where the chain has one exponential (0.83, 0.4). A sound next candidate is
+a face kernel of the own tooth with that edge compliance (a plate strip with free edges), not a
+rescaled λ. The training set has no pair above 20° (nor with εβ > 1.1), so any rule fitted on it
 extrapolates to where the errors are.
+
+    .venv/bin/python studies/fe_helix_candidates.py --cache-dir /tmp/fecal --hybrids --pairs C E G I
 """
 
 from __future__ import annotations
@@ -176,6 +188,41 @@ def sloped_flexibility(inp, geom, prep):
     return F
 
 
+def finalist_hybrids(name, kw):
+    """Rows (label, figures in % of the FE) of the finalist's F with its own-tooth (self) and
+    cross parts each from the model or from the FE (module docstring, "What is left")."""
+    from fe_beta_decomposition import load_pair, normal_section_model, parts, solve_with
+    from fe_calibration import figures, with_keys
+
+    from gearopt.config import parse_input
+    from gearopt.geometry import operating_point, pair_geometry
+    from gearopt.ltca.cycle import mesh_cycle, prepare_cycle
+
+    data, base = load_pair(name)
+    inp = parse_input(data, base)
+    g = pair_geometry(inp)
+    op = operating_point(inp, g)
+    fe = mesh_cycle(inp, g, op, model="fe", **kw)
+    inp_m = parse_input(with_keys(data, errors={"misalignment_in_plane_um": fe.mean_loaded_te * 1e6}), base)
+    ref = figures(fe, mesh_cycle(inp_m, g, op, model="fe", **kw))
+    lam = CANDIDATES["ns+nlocal+slope+λ1.1cosβ"][2](abs(g.helix_angle)) * 2 * g.addendum_coefficient * g.normal_module
+    rows = []
+    with normal_section_model(), body_patch("nlocal"):
+        pr = [prepare_cycle(x, g, op, model="potential_energy", coupling_length=lam, **kw) for x in (inp, inp_m)]
+        Ps = [parts(x, g, p) for p, x in zip(pr, (inp, inp_m))]
+        Fm = [sloped_flexibility(x, g, p) for p, x in zip(pr, (inp, inp_m))]
+        for lab in ("finalist", "FE self + model cross", "model self + FE cross"):
+            Fs = []
+            for P, F in zip(Ps, Fm):
+                sl_self = P["sl_self_0"] + P["sl_self_1"]
+                selfs = P["fe_self_0"] + P["fe_self_1"] if lab.startswith("FE self") else sl_self
+                cross = P["fe_cross_0"] + P["fe_cross_1"] if lab.endswith("FE cross") else F - sl_self
+                Fs.append(selfs + cross)
+            f = figures(*(solve_with(p, F) for p, F in zip(pr, Fs)))
+            rows.append({"pair": name, "variant": lab, **{c: 100 * (f[c] / ref[c] - 1) for c in COLUMNS}})
+    return rows
+
+
 CANDIDATES = {  # name: (normal-section slice, body patch, λ factor function of β[, sloped cross])
     "default": (False, None, None),
     "ns": (True, None, None),
@@ -199,6 +246,8 @@ def main(argv=None) -> int:
     ap.add_argument("--lam-base", default="ns+nlocal")
     ap.add_argument("--lam-cos", nargs="*", type=float, default=[],
                     help="extra candidates LAM_BASE with λ = FACTOR · cos β · 2ha*·mn")
+    ap.add_argument("--hybrids", action="store_true",
+                    help="only the finalist with the FE's own-tooth or cross parts on PAIRS (module docstring)")
     ap.add_argument("--cache-dir")
     ap.add_argument("--points", type=int, default=20)
     ap.add_argument("--positions", type=int, default=24)
@@ -219,6 +268,11 @@ def main(argv=None) -> int:
     warnings.simplefilter("ignore", ExperimentalModelWarning)
     warnings.simplefilter("ignore", StiffnessRangeWarning)
     kw = dict(n_positions=args.positions, n_points=args.points)
+    if args.hybrids:
+        hy = pd.DataFrame([r for name in args.pairs for r in finalist_hybrids(name, kw)])
+        print("finalist with the FE's parts, model − FE (% of the FE)")
+        print(hy.to_string(index=False, float_format=lambda x: f"{x:+.1f}"))
+        return 0
     for fac in args.lam:
         ns, body, _, *sl = CANDIDATES[args.lam_base]
         CANDIDATES[f"{args.lam_base}, λ×{fac:g}"] = (ns, body, lambda beta, fac=fac: fac, *sl)
