@@ -82,6 +82,9 @@ rescaled λ. The training set has no pair above 20° (nor with εβ > 1.1), so a
 extrapolates to where the errors are.
 
     .venv/bin/python studies/fe_helix_candidates.py --cache-dir /tmp/fecal --hybrids --pairs C E G I
+
+Own-tooth kernels in place of the finalist's own block (a two-scale tooth / foundation kernel, plate
+strip, free-edge and acute/obtuse face-end terms): studies/fe_own_kernel.py (none validated).
 """
 
 from __future__ import annotations
