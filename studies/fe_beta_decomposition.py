@@ -375,11 +375,9 @@ def main(argv=None) -> int:
     if args.cache_dir:
         os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
     import pandas as pd
-    from fe_calibration import figures, with_keys
+    from fe_calibration import fe_reference, figures
 
-    from gearopt.config import parse_input
     from gearopt.fe.ltca_fe import ExperimentalModelWarning
-    from gearopt.geometry import operating_point, pair_geometry
     from gearopt.ltca.cycle import mesh_cycle, prepare_cycle
     from gearopt.ltca.flexibility import StiffnessRangeWarning
 
@@ -389,12 +387,7 @@ def main(argv=None) -> int:
     line_rows, blk_rows, hyb_rows, table, slope_rows = [], [], [], [], []
     for name in args.pairs:
         data, base = load_pair(name)
-        inp = parse_input(data, base)
-        g = pair_geometry(inp)
-        op = operating_point(inp, g)
-        fe = mesh_cycle(inp, g, op, model="fe", **kw)
-        inp_m = parse_input(with_keys(data, errors={"misalignment_in_plane_um": fe.mean_loaded_te * 1e6}), base)
-        ref = figures(fe, mesh_cycle(inp_m, g, op, model="fe", **kw))
+        inp, g, op, fe, inp_m, ref = fe_reference(data, base, kw)
         beta = f"{math.degrees(g.helix_angle):.4g}"
         table.append({"pair": name, "beta": beta, "model": "FE", **{c: ref[c] for c in COLUMNS}})
         for label in ("default", "normal section"):

@@ -84,6 +84,23 @@ def figures(r, r_mis):
             "khb": r_mis.face_load_factor}
 
 
+def fe_reference(data, base, kw):
+    """The FE referee's runs of the pair ``data`` (a TOML dict; relative paths against ``base``) at
+    the resolution ``kw`` (mesh_cycle's n_positions, n_points): (inp, geom, op, the aligned FE
+    cycle, the input with an in-plane misalignment equal to that cycle's mean loaded TE, the FE's
+    :func:`figures` of the two runs). Every comparison with the FE in studies/ uses this pair of runs."""
+    from gearopt.config import parse_input
+    from gearopt.geometry import operating_point, pair_geometry
+    from gearopt.ltca.cycle import mesh_cycle
+
+    inp = parse_input(data, base)
+    g = pair_geometry(inp)
+    op = operating_point(inp, g)
+    fe = mesh_cycle(inp, g, op, model="fe", **kw)
+    inp_m = parse_input(with_keys(data, errors={"misalignment_in_plane_um": fe.mean_loaded_te * 1e6}), base)
+    return inp, g, op, fe, inp_m, figures(fe, mesh_cycle(inp_m, g, op, model="fe", **kw))
+
+
 def with_keys(data, **sections):
     d = copy.deepcopy(data)
     for sec, kv in sections.items():

@@ -195,19 +195,12 @@ def finalist_hybrids(name, kw):
     """Rows (label, figures in % of the FE) of the finalist's F with its own-tooth (self) and
     cross parts each from the model or from the FE (module docstring, "What is left")."""
     from fe_beta_decomposition import load_pair, normal_section_model, parts, solve_with
-    from fe_calibration import figures, with_keys
+    from fe_calibration import fe_reference, figures
 
-    from gearopt.config import parse_input
-    from gearopt.geometry import operating_point, pair_geometry
-    from gearopt.ltca.cycle import mesh_cycle, prepare_cycle
+    from gearopt.ltca.cycle import prepare_cycle
 
     data, base = load_pair(name)
-    inp = parse_input(data, base)
-    g = pair_geometry(inp)
-    op = operating_point(inp, g)
-    fe = mesh_cycle(inp, g, op, model="fe", **kw)
-    inp_m = parse_input(with_keys(data, errors={"misalignment_in_plane_um": fe.mean_loaded_te * 1e6}), base)
-    ref = figures(fe, mesh_cycle(inp_m, g, op, model="fe", **kw))
+    inp, g, op, fe, inp_m, ref = fe_reference(data, base, kw)
     lam = CANDIDATES["ns+nlocal+slope+λ1.1cosβ"][2](abs(g.helix_angle)) * 2 * g.addendum_coefficient * g.normal_module
     rows = []
     with normal_section_model(), body_patch("nlocal"):
@@ -259,12 +252,10 @@ def main(argv=None) -> int:
         os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
     import pandas as pd
     from fe_beta_decomposition import load_pair, normal_section_model, solve_with
-    from fe_calibration import figures, with_keys
+    from fe_calibration import fe_reference, figures
 
-    from gearopt.config import parse_input
     from gearopt.errors import InputError
     from gearopt.fe.ltca_fe import ExperimentalModelWarning
-    from gearopt.geometry import operating_point, pair_geometry
     from gearopt.ltca.cycle import mesh_cycle, prepare_cycle
     from gearopt.ltca.flexibility import StiffnessRangeWarning
 
@@ -287,12 +278,7 @@ def main(argv=None) -> int:
     rows = []
     for name in args.pairs:
         data, base = load_pair(name)
-        inp = parse_input(data, base)
-        g = pair_geometry(inp)
-        op = operating_point(inp, g)
-        fe = mesh_cycle(inp, g, op, model="fe", **kw)
-        inp_m = parse_input(with_keys(data, errors={"misalignment_in_plane_um": fe.mean_loaded_te * 1e6}), base)
-        ref = figures(fe, mesh_cycle(inp_m, g, op, model="fe", **kw))
+        inp, g, op, fe, inp_m, ref = fe_reference(data, base, kw)
         beta = round(math.degrees(g.helix_angle), 2)
         rows.append({"pair": name, "beta": beta, "model": "FE", **{c: ref[c] for c in COLUMNS}})
         for cand in args.candidates:

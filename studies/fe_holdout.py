@@ -50,11 +50,9 @@ def main(argv=None) -> int:
         os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
 
     import pandas as pd
-    from fe_calibration import figures, with_keys
+    from fe_calibration import fe_reference, figures
 
-    from gearopt.config import parse_input
     from gearopt.fe.ltca_fe import ExperimentalModelWarning
-    from gearopt.geometry import operating_point, pair_geometry
     from gearopt.ltca.cycle import mesh_cycle
 
     warnings.simplefilter("ignore", ExperimentalModelWarning)
@@ -62,17 +60,11 @@ def main(argv=None) -> int:
     rows = []
     for f in args.files:
         data = tomllib.loads(f.read_text())
-        inp = parse_input(data, f.parent)
-        g = pair_geometry(inp)
-        op = operating_point(inp, g)
-        fe = mesh_cycle(inp, g, op, model="fe", **kw)
-        inp_m = parse_input(with_keys(data, errors={"misalignment_in_plane_um": fe.mean_loaded_te * 1e6}), f.parent)
-        for model in ("fe", "potential_energy"):
-            r = fe if model == "fe" else mesh_cycle(inp, g, op, model=model, **kw)
-            rm = mesh_cycle(inp_m, g, op, model=model, **kw)
-            fig = figures(r, rm)
-            rows.append({"pair": f.stem, "model": "fe" if model == "fe" else "default",
-                         **{c: fig[c] for c in COLUMNS}})
+        inp, g, op, fe, inp_m, ref = fe_reference(data, f.parent, kw)
+        fig = figures(mesh_cycle(inp, g, op, model="potential_energy", **kw),
+                      mesh_cycle(inp_m, g, op, model="potential_energy", **kw))
+        rows.append({"pair": f.stem, "model": "fe", **{c: ref[c] for c in COLUMNS}})
+        rows.append({"pair": f.stem, "model": "default", **{c: fig[c] for c in COLUMNS}})
         print(f"{f.stem}: {data.get('name', '')} done", flush=True)
     df = pd.DataFrame(rows)
     pd.set_option("display.width", 200)

@@ -334,21 +334,14 @@ KERNELS = {
 
 def pair_rows(name, kernels, kw, diag=True):
     from fe_beta_decomposition import load_pair, normal_section_model, normal_sections, parts, solve_with
-    from fe_calibration import figures, with_keys
+    from fe_calibration import fe_reference, figures
     from fe_helix_candidates import CANDIDATES, body_patch, sloped_flexibility
 
-    from gearopt.config import parse_input
     from gearopt.errors import InputError, SolverError
-    from gearopt.geometry import operating_point, pair_geometry
-    from gearopt.ltca.cycle import mesh_cycle, prepare_cycle
+    from gearopt.ltca.cycle import prepare_cycle
 
     data, base = load_pair(name)
-    inp = parse_input(data, base)
-    g = pair_geometry(inp)
-    op = operating_point(inp, g)
-    fe = mesh_cycle(inp, g, op, model="fe", **kw)
-    inp_m = parse_input(with_keys(data, errors={"misalignment_in_plane_um": fe.mean_loaded_te * 1e6}), base)
-    ref = figures(fe, mesh_cycle(inp_m, g, op, model="fe", **kw))
+    inp, g, op, fe, inp_m, ref = fe_reference(data, base, kw)
     beta = abs(g.helix_angle)
     lam = CANDIDATES["ns+nlocal+slope+λ1.1cosβ"][2](beta) * 2 * g.addendum_coefficient * g.normal_module
     rows, drows = [], []
