@@ -285,6 +285,8 @@ def main(argv=None) -> int:
     for name in fe_t.index:
         for lab, model, lam in (("before", "before", None), ("d1, cut", "d1, cut", None), ("after", "after", None),
                                 ("FE sector", "after, FE sector", None), (f"λ={best}mn", "after, λ scan", best)):
+            if model == "after, λ scan" and best is None:  # no --fit pair run: no fitted λ to show
+                continue
             sel = df[(df.pair == name) & (df.model == model)]
             if lam is not None:
                 sel = sel[sel.lam_mn == lam]
