@@ -78,10 +78,8 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
-import os
 import sys
 import tomllib
-import warnings
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -365,25 +363,17 @@ HYBRIDS = {  # (pinion self, pinion cross, gear self, gear cross)
 
 
 def main(argv=None) -> int:
+    from fe_calibration import fe_arguments, fe_setup
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("pairs", nargs="*", default=DEFAULT_PAIRS)
-    ap.add_argument("--cache-dir", help="FE cache folder (its fe-influence sub-folder holds the entries)")
-    ap.add_argument("--points", type=int, default=20)
-    ap.add_argument("--positions", type=int, default=24)
+    fe_arguments(ap)
     ap.add_argument("--table-only", action="store_true", help="part 4 only")
     args = ap.parse_args(argv)
-    if args.cache_dir:
-        os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
+    kw = fe_setup(args)
     import pandas as pd
     from fe_calibration import fe_reference, figures
 
-    from gearopt.fe.ltca_fe import ExperimentalModelWarning
     from gearopt.ltca.cycle import mesh_cycle, prepare_cycle
-    from gearopt.ltca.flexibility import StiffnessRangeWarning
-
-    warnings.simplefilter("ignore", ExperimentalModelWarning)
-    warnings.simplefilter("ignore", StiffnessRangeWarning)
-    kw = dict(n_positions=args.positions, n_points=args.points)
     line_rows, blk_rows, hyb_rows, table, slope_rows = [], [], [], [], []
     for name in args.pairs:
         data, base = load_pair(name)

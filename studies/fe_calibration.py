@@ -84,6 +84,28 @@ def figures(r, r_mis):
             "khb": r_mis.face_load_factor}
 
 
+def fe_arguments(ap) -> None:
+    """The arguments every FE comparison study takes: the cache folder and the LTCA resolution."""
+    ap.add_argument("--cache-dir", help="FE cache folder (its fe-influence sub-folder holds the entries; "
+                    "default $GEAROPT_CACHE_DIR, else ~/.cache/gearopt)")
+    ap.add_argument("--points", type=int, default=20)
+    ap.add_argument("--positions", type=int, default=24)
+
+
+def fe_setup(args) -> dict:
+    """Apply :func:`fe_arguments`' values (the cache folder through $GEAROPT_CACHE_DIR; the FE
+    model's experimental note and the default model's range warning silenced: the comparison is
+    the study's output) and return mesh_cycle's resolution keywords."""
+    from gearopt.fe.ltca_fe import ExperimentalModelWarning
+    from gearopt.ltca.flexibility import StiffnessRangeWarning
+
+    if args.cache_dir:
+        os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
+    warnings.simplefilter("ignore", ExperimentalModelWarning)
+    warnings.simplefilter("ignore", StiffnessRangeWarning)
+    return dict(n_positions=args.positions, n_points=args.points)
+
+
 def fe_reference(data, base, kw):
     """The FE referee's runs of the pair ``data`` (a TOML dict; relative paths against ``base``) at
     the resolution ``kw`` (mesh_cycle's n_positions, n_points): (inp, geom, op, the aligned FE
@@ -204,28 +226,22 @@ def main(argv=None) -> int:
     import pandas as pd
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--cache-dir", help="FE cache folder (its fe-influence sub-folder holds the entries)")
-    ap.add_argument("--points", type=int, default=20)
-    ap.add_argument("--positions", type=int, default=24)
+    fe_arguments(ap)
     ap.add_argument("--pairs", nargs="+", default=["seed", "A", "B"], choices=["seed", "A", "B"])
     ap.add_argument("--fit", nargs="+", default=["A"], help="pairs the λ scan is fitted on")
     ap.add_argument("--lambdas", nargs="+", type=float, default=list(LAMBDAS), help="λ/mn of the scan")
     ap.add_argument("--body-2d", action="store_true", help="the in-plane rule vs the 2-D FE referee only")
     args = ap.parse_args(argv)
+    kw = fe_setup(args)
     if args.body_2d:
         return body_2d(args)
-    if args.cache_dir:
-        os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
 
     from gearopt.config import parse_input
     from gearopt.errors import SolverError
-    from gearopt.fe.ltca_fe import ExperimentalModelWarning, pair_influence
+    from gearopt.fe.ltca_fe import pair_influence
     from gearopt.geometry import operating_point, pair_geometry
     from gearopt.ltca.cycle import mesh_cycle
-
-    warnings.simplefilter("ignore", ExperimentalModelWarning)
     rows, nb_rows = [], []
-    kw = dict(n_positions=args.positions, n_points=args.points)
     for name in args.pairs:
         data = pairs()[name]
         inp = parse_input(data, ROOT)

@@ -92,9 +92,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
-import os
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -234,6 +232,7 @@ CANDIDATES = {  # name: (normal-section slice, body patch, λ factor function of
 
 
 def main(argv=None) -> int:
+    from fe_calibration import fe_arguments, fe_setup
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--pairs", nargs="*", default=TRAINING + VALIDATION)
     ap.add_argument("--candidates", nargs="*", default=list(CANDIDATES))
@@ -244,24 +243,15 @@ def main(argv=None) -> int:
                     help="extra candidates LAM_BASE with λ = FACTOR · cos β · 2ha*·mn")
     ap.add_argument("--hybrids", action="store_true",
                     help="only the finalist with the FE's own-tooth or cross parts on PAIRS (module docstring)")
-    ap.add_argument("--cache-dir")
-    ap.add_argument("--points", type=int, default=20)
-    ap.add_argument("--positions", type=int, default=24)
+    fe_arguments(ap)
     args = ap.parse_args(argv)
-    if args.cache_dir:
-        os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
+    kw = fe_setup(args)
     import pandas as pd
     from fe_beta_decomposition import load_pair, normal_section_model, solve_with
     from fe_calibration import fe_reference, figures
 
     from gearopt.errors import InputError
-    from gearopt.fe.ltca_fe import ExperimentalModelWarning
     from gearopt.ltca.cycle import mesh_cycle, prepare_cycle
-    from gearopt.ltca.flexibility import StiffnessRangeWarning
-
-    warnings.simplefilter("ignore", ExperimentalModelWarning)
-    warnings.simplefilter("ignore", StiffnessRangeWarning)
-    kw = dict(n_positions=args.positions, n_points=args.points)
     if args.hybrids:
         hy = pd.DataFrame([r for name in args.pairs for r in finalist_hybrids(name, kw)])
         print("finalist with the FE's parts, model − FE (% of the FE)")

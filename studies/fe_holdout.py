@@ -27,10 +27,8 @@ Where the helical bias comes from (the transverse slice, the face coupling, the 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import tomllib
-import warnings
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -40,23 +38,17 @@ LIMITS = {"mean_k": 5.0, "te_pp": 10.0, "khb": 5.0}  # issue 12's acceptance, % 
 
 
 def main(argv=None) -> int:
+    from fe_calibration import fe_arguments, fe_setup
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("files", nargs="*", type=Path, default=sorted((HERE / "holdout_pairs").glob("*.toml")))
-    ap.add_argument("--cache-dir", help="FE cache folder (its fe-influence sub-folder holds the entries)")
-    ap.add_argument("--points", type=int, default=20)
-    ap.add_argument("--positions", type=int, default=24)
+    fe_arguments(ap)
     args = ap.parse_args(argv)
-    if args.cache_dir:
-        os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
+    kw = fe_setup(args)
 
     import pandas as pd
     from fe_calibration import fe_reference, figures
 
-    from gearopt.fe.ltca_fe import ExperimentalModelWarning
     from gearopt.ltca.cycle import mesh_cycle
-
-    warnings.simplefilter("ignore", ExperimentalModelWarning)
-    kw = dict(n_positions=args.positions, n_points=args.points)
     rows = []
     for f in args.files:
         data = tomllib.loads(f.read_text())

@@ -23,10 +23,8 @@ tooth 0 on tooth d = the difference of their teeth (rotational periodicity), up 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -36,22 +34,20 @@ sys.path.insert(0, str(ROOT / "studies"))
 
 
 def main(argv=None) -> int:
+    from fe_calibration import fe_arguments, fe_setup
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--cache-dir", help="FE cache folder (default $GEAROPT_CACHE_DIR, else ~/.cache/gearopt)")
+    fe_arguments(ap)
     ap.add_argument("--pairs", nargs="+", default=["seed", "A", "B"], choices=["seed", "A", "B"])
     ap.add_argument("--sides", nargs="+", type=int, default=[1, 2, 3])
-    ap.add_argument("--points", type=int, default=20)
-    ap.add_argument("--positions", type=int, default=24)
     ap.add_argument("--spec", nargs="+", default=[], metavar="KEY=VALUE",
                     help="other MeshSpec defaults (e.g. n_face=20): the LTCA figures on a refined mesh")
     args = ap.parse_args(argv)
-    if args.cache_dir:
-        os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
+    kw = fe_setup(args)
 
     from fe_calibration import figures, pairs, with_keys
 
     from gearopt.config import parse_input
-    from gearopt.fe.ltca_fe import ExperimentalModelWarning, pair_influence, structural_matrix
+    from gearopt.fe.ltca_fe import pair_influence, structural_matrix
     from gearopt.fe.mesh3d import MeshSpec
     from gearopt.geometry import contact_grid, operating_point, pair_geometry
     from gearopt.ltca.cycle import mesh_cycle
@@ -70,8 +66,6 @@ def main(argv=None) -> int:
         MeshSpec.n_side = over.get("n_side", base.n_side)
         ltca_fe.MeshSpec = MeshSpec
         print(f"mesh: {MeshSpec()}", flush=True)
-    warnings.simplefilter("ignore", ExperimentalModelWarning)
-    kw = dict(n_positions=args.positions, n_points=args.points)
     table = []
     for name in args.pairs:
         data = pairs()[name]

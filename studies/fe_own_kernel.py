@@ -100,9 +100,7 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -454,6 +452,7 @@ def fit_rows(names):
 
 def main(argv=None) -> int:
     global TANH_FLOOR
+    from fe_calibration import fe_arguments, fe_setup
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--pairs", nargs="*", default=TRAINING + VALIDATION)
     ap.add_argument("--kernels", nargs="*", default=None)
@@ -468,19 +467,11 @@ def main(argv=None) -> int:
                     help="floor of tanh(a/λ) of the skew end springs (a pointer scan, module docstring)")
     ap.add_argument("--fit-rows", action="store_true",
                     help="only the least-squares λ_t, λ_f on the FE's own-tooth rows of the training pairs")
-    ap.add_argument("--cache-dir")
-    ap.add_argument("--points", type=int, default=20)
-    ap.add_argument("--positions", type=int, default=24)
+    fe_arguments(ap)
     args = ap.parse_args(argv)
-    if args.cache_dir:
-        os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
+    kw = fe_setup(args)
     import pandas as pd
 
-    from gearopt.fe.ltca_fe import ExperimentalModelWarning
-    from gearopt.ltca.flexibility import StiffnessRangeWarning
-
-    warnings.simplefilter("ignore", ExperimentalModelWarning)
-    warnings.simplefilter("ignore", StiffnessRangeWarning)
     TANH_FLOOR = args.tanh_floor
     if args.fit_rows:
         lt, lf, r, l1, r1 = fit_rows(TRAINING)
@@ -519,7 +510,6 @@ def main(argv=None) -> int:
         v = [float(x) for x in sc.split(",")]
         kern[f"tf {sc}·cosβ+skewh"] = ("tf", {"lt": v[0], "lf": v[1], "cos": True, "skew": "height",
                                               **({"ef": v[2]} if len(v) > 2 else {})})
-    kw = dict(n_positions=args.positions, n_points=args.points)
     rows, drows, refs = [], [], []
     for name in args.pairs:
         ref, r, d = pair_rows(name, kern, kw)
