@@ -157,18 +157,23 @@ def normal_sections(geom, sections):
     return tuple(out)
 
 
+def virtual_points(ns: NormalSection, roll):
+    """The radius r [m] of the gear's points at roll distances ``roll`` [m] and, for each of the two
+    virtual teeth, (section, weight, its roll distance at the same height above the root circle)."""
+    roll = np.asarray(roll, dtype=float)
+    r = np.hypot(ns.base_radius, roll)
+    y = r - ns.root_radius
+    return r, [(sec, w, np.sqrt(np.maximum((sec.root_radius + y) ** 2 - sec.base_radius**2, 0.0)))
+               for sec, w in ((ns.lower, 1.0 - ns.t), (ns.upper, ns.t))]
+
+
 def normal_section_compliance(ns: NormalSection, roll):
     """Normal-direction compliance per unit face width [m²/N] at the gear's own roll distances
     ``roll`` [m] on its normal section (module docstring, 1)."""
     from gearopt.ltca.flexibility import tooth_compliance
 
-    roll = np.asarray(roll, dtype=float)
-    r = np.hypot(ns.base_radius, roll)
-    y = r - ns.root_radius
-    c = 0.0
-    for sec, w in ((ns.lower, 1.0 - ns.t), (ns.upper, ns.t)):
-        rho_v = np.sqrt(np.maximum((sec.root_radius + y) ** 2 - sec.base_radius**2, 0.0))
-        c = c + w * tooth_compliance(sec, rho_v)
+    r, virt = virtual_points(ns, roll)
+    c = sum(w * tooth_compliance(sec, rho_v) for sec, w, rho_v in virt)
     return c / np.sqrt(1.0 + (ns.tan_base_helix * r / ns.base_radius) ** 2)
 
 

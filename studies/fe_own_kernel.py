@@ -150,14 +150,12 @@ def split_normal_section(ns, roll, three=False):
 def load_height(ns, roll):
     """Height of the load point above the root chord of the virtual tooth, eL = yL − y0 [m] (the
     cantilever length of the plate strip), blended over the two virtual teeth as the compliance."""
+    from fe_beta_decomposition import virtual_points
+
     from gearopt.ltca.slice_compliance import load_point
 
-    roll = np.asarray(roll, dtype=float)
-    r = np.hypot(ns.base_radius, roll)
-    y = r - ns.root_radius
     e = 0.0
-    for sec, w in ((ns.lower, 1.0 - ns.t), (ns.upper, ns.t)):
-        rho_v = np.sqrt(np.maximum((sec.root_radius + y) ** 2 - sec.base_radius**2, 0.0))
+    for sec, w, rho_v in virtual_points(ns, roll)[1]:
         yL = load_point(sec.base_radius, sec.half_angle_base, rho_v)[2]
         e = e + w * np.clip(yL - sec.tables.y0, 0.0, sec.tables.eta[-1])
     return e
