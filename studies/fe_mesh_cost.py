@@ -77,7 +77,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     fe_arguments(ap)
     ap.set_defaults(points=40)
-    ap.add_argument("--pairs", nargs="+", default=["seed", "E"], choices=sorted(PAIRS))
+    ap.add_argument("--pairs", nargs="+", default=["seed", "E"],
+                    help=f"names ({', '.join(sorted(PAIRS))}) or paths of pair files (.toml)")
     ap.add_argument("--variants", nargs="+", default=VARIANTS)
     args = ap.parse_args(argv)
     kw = fe_setup(args)
@@ -85,10 +86,12 @@ def main(argv=None) -> int:
     print(f"load average at start: {os.getloadavg()[0]:.2f}", flush=True)
     rows = []
     for pname in args.pairs:
-        data = tomllib.loads(PAIRS[pname].read_text())
+        path = PAIRS.get(pname) or Path(pname)
+        pname = path.stem if pname not in PAIRS else pname
+        data = tomllib.loads(path.read_text())
         ref = None
         for vname, over in variants:
-            fig, fis = run_variant(data, PAIRS[pname].parent, kw, over)
+            fig, fis = run_variant(data, path.parent, kw, over)
             ref = fig if ref is None else ref
             cpu = []
             for fi in fis:
