@@ -129,9 +129,15 @@ class LtcaInput:
                                              doc="λ of the Pasternak coupling along the face (a point load's "
                                                  "influence decays as exp(−Δw/λ)); default the working depth "
                                                  "2ha*·mn (fitted to the FE, issue 12); 0 = independent thin slices")
-    model: str = key("potential_energy", kind=str, choices=("potential_energy", "iso6336", "fe"),
-                     doc="tooth stiffness model of the LTCA: potential_energy (slice model), iso6336, or fe "
-                         "(3-D finite-element influence coefficients, cached per macro-geometry; gearopt.fe)")
+    model: str = key("fe", kind=str, choices=("fe", "potential_energy", "iso6336"),
+                     doc="tooth stiffness model of the LTCA: fe (default: 3-D finite-element influence "
+                         "coefficients on the fe_mesh, built once per macro-geometry and cached; gearopt.fe), "
+                         "potential_energy (the slice model: ~10x faster to set up, validated to beta 16.5 deg "
+                         "only), or iso6336")
+    fe_mesh: str = key("loop", kind=str, choices=("loop", "standard"),
+                       doc="model fe: the mesh, loop (default, the optimisation loop's: ~0.4x the DOFs of "
+                           "standard and within 2.5 % of it in mean mesh stiffness on the hold-out pairs) or "
+                           "standard (the referee; gearopt.fe.mesh3d.MeshSpec.preset)")
     fe_cache_dir: str | None = key(kind=str, optional=True,
                                    doc="folder of the FE influence cache (default $GEAROPT_CACHE_DIR, else "
                                        "~/.cache/gearopt)")

@@ -37,6 +37,7 @@ from gearopt.errors import InputError
 
 
 RING_MAX_COLUMN = math.pi / 8  # the widest angular column of the ring outside the sector [rad]
+FE_MESHES = ("loop", "standard")  # the names of MeshSpec.preset ([ltca] fe_mesh)
 
 
 @dataclass(frozen=True)
@@ -110,6 +111,28 @@ class MeshSpec:
         return MeshSpec(self.n_side, na, sc(self.n_height), sc(self.n_body), sc(self.n_face), self.order,
                         self.body_depth, self.ring, self.ring_growth, min(math.pi / 2, self.ring_max_column / factor),
                         self.serendipity)
+
+    @classmethod
+    def preset(cls, name: str, n_side: int = 2, overlap_ratio: float = 0.0, refinement: float = 1.0) -> "MeshSpec":
+        """The mesh of ``[ltca] fe_mesh`` (:data:`FE_MESHES`) for a sector of ``n_side`` teeth each
+        side and a pair of overlap ratio εβ, scaled by ``refinement`` (:meth:`refined`).
+
+        - ``"standard"``: the default fields, the referee of issues 12–23 (its LTCA figures within
+          0.5 % of n_face 15–20 on the seed pair, 23/67 and the β 31° b/mn 25 pair P09).
+        - ``"loop"``: the optimisation loop's mesh, about 0.4× the DOFs: 2 elements across the tooth,
+          6 up it, the standard body (5 rows: 3 made the large-gear pairs P08, P11 +5 % stiff), and
+          n_face = clip(⌈2.5 εβ⌉, 6, 12) elements along the face — a face element no longer than
+          0.4 of the axial pitch where εβ > 2.4 (on P09, εβ 4.1, n_face 6 and 8 put k p-p −9 / +25 %
+          and TE p-p −13 / +21 % off the standard mesh, n_face 10 and 15 within 0.5 %:
+          studies/fe_mesh_cost.py). Measured against the standard mesh on hold-out pairs: README
+          "Stiffness models" (studies/fe_holdout.py --model fe-loop)."""
+        if name not in FE_MESHES:
+            raise InputError("ltca.fe_mesh", name, "one of " + ", ".join(f'"{m}"' for m in FE_MESHES))
+        spec = cls(n_side=int(n_side))
+        if name == "loop":
+            n_face = int(min(12, max(6, math.ceil(2.5 * float(overlap_ratio) - 1e-9))))
+            spec = cls(n_side=int(n_side), n_across=2, n_height=6, n_face=n_face)
+        return spec if refinement == 1.0 else spec.refined(refinement)
 
     def key(self) -> dict:
         k = asdict(self)

@@ -72,7 +72,7 @@ def _grid_digest(geom, grid, points) -> str:
 def fe_structural(inp, geom, grid, *, spec: MeshSpec | None = None, n_roll: int = DEFAULT_ROLL_POINTS,
                   cache_dir=None, mask=None, decouple: bool = True):
     """(F_struct (n_pos, N, N) [m/N], cache status) of the LTCA grid for the input's design: the
-    mesh is the default :class:`~gearopt.fe.mesh3d.MeshSpec` with
+    mesh is ``[ltca] fe_mesh``'s :meth:`~gearopt.fe.mesh3d.MeshSpec.preset` with
     :func:`~gearopt.fe.ltca_fe.neighbour_teeth` of ``[ltca] fe_neighbour_teeth``
     teeth on each side, scaled by ``[ltca] fe_refinement``, the cache folder
     ``[ltca] fe_cache_dir`` (else :func:`gearopt.fe.cache.cache_folder`'s default). With ``mask``
@@ -92,7 +92,7 @@ def fe_structural(inp, geom, grid, *, spec: MeshSpec | None = None, n_roll: int 
     if spec is None:
         ref = float(getattr(lt, "fe_refinement", 1.0) or 1.0)
         ns = neighbour_teeth(geom, grid, int(getattr(lt, "fe_neighbour_teeth", MeshSpec.n_side)))
-        spec = MeshSpec(n_side=ns) if ref == 1.0 else MeshSpec(n_side=ns).refined(ref)
+        spec = MeshSpec.preset(str(getattr(lt, "fe_mesh", "loop")), ns, geom.overlap_ratio, ref)
     if cache_dir is None:
         cache_dir = getattr(lt, "fe_cache_dir", None)
     points = None
