@@ -100,7 +100,8 @@ def run(path: str | Path, *, store: str | Path | None = None, report_dir: str | 
             t_v = time.perf_counter()
             st.compact()
             verification = verify_designs(study, results_frame(st, study), ex, model=study.config.verify.model,
-                                          n=study.config.verify.designs, progress=progress)
+                                          n=study.config.verify.designs, progress=progress,
+                                          fe_mesh=study.config.verify.fe_mesh)
             timing["verify_s"] = time.perf_counter() - t_v
     from tqdm.auto import tqdm
 

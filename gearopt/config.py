@@ -134,10 +134,11 @@ class LtcaInput:
                          "coefficients on the fe_mesh, built once per macro-geometry and cached; gearopt.fe), "
                          "potential_energy (the slice model: ~10x faster to set up, validated to beta 16.5 deg "
                          "only), or iso6336")
-    fe_mesh: str = key("loop", kind=str, choices=("loop", "standard"),
+    fe_mesh: str = key("loop", kind=str, choices=("loop", "standard", "fine"),
                        doc="model fe: the mesh, loop (default, the optimisation loop's: ~0.4x the DOFs of "
                            "standard and within 2.5 % of it in mean mesh stiffness on the hold-out pairs) or "
-                           "standard (the referee; gearopt.fe.mesh3d.MeshSpec.preset)")
+                           "standard (the referee) or fine (validated against an independent FE; "
+                           "gearopt.fe.mesh3d.MeshSpec.preset)")
     fe_cache_dir: str | None = key(kind=str, optional=True,
                                    doc="folder of the FE influence cache (default $GEAROPT_CACHE_DIR, else "
                                        "~/.cache/gearopt)")

@@ -81,6 +81,8 @@ from gearopt.geometry import operating_point, pair_geometry
 from gearopt.ltca.cycle import mesh_cycle
 warnings.simplefilter("ignore")
 inp = load_input(Path(sys.argv[1]))
+from dataclasses import replace
+inp = replace(inp, ltca=replace(inp.ltca, fe_mesh=sys.argv[5]))
 geom = pair_geometry(inp)
 op = operating_point(inp, geom)
 t1 = time.perf_counter()
@@ -123,13 +125,16 @@ import json, os, sys, tempfile, time
 from gearopt.threads import limit_blas_threads
 limit_blas_threads()
 from gearopt.config import load_input
-from gearopt.fe.ltca_fe import pair_influence
-from gearopt.geometry import pair_geometry
+from gearopt.fe.ltca_fe import neighbour_teeth, pair_influence
+from gearopt.fe.mesh3d import MeshSpec
+from gearopt.geometry import contact_grid, pair_geometry
 inp = load_input(sys.argv[1]); geom = pair_geometry(inp)
+ns = neighbour_teeth(geom, contact_grid(geom, 24, int(sys.argv[2])), int(inp.ltca.fe_neighbour_teeth))
+spec = MeshSpec.preset(sys.argv[4], ns, geom.overlap_ratio)
 with tempfile.TemporaryDirectory() as d:
     os.environ["GEAROPT_CACHE_DIR"] = d
     t0 = time.perf_counter()
-    pi = pair_influence(inp, geom, int(sys.argv[2]))
+    pi = pair_influence(inp, geom, int(sys.argv[2]), spec=spec)
     wall = time.perf_counter() - t0
 import numpy as np
 np.save(sys.argv[3], np.stack([pi.pinion.A.ravel(), pi.gear.A.ravel()]) if pi.pinion.A.size == pi.gear.A.size
@@ -139,7 +144,7 @@ print(json.dumps(dict(wall=wall, status=list(pi.status), solver=[pi.pinion.timin
 """
 
 
-def cold_table(names, points: int, against=None, repeat: int = 1) -> None:
+def cold_table(names, points: int, against=None, repeat: int = 1, fe_mesh: str = "loop") -> None:
     """The pair's cold build with each solver as the default, a fresh process each (docstring);
     with ``against`` (another checkout's root) each run is interleaved with the same build by
     that tree's ``gearopt`` (on ``PYTHONPATH``), ``repeat`` rounds."""
@@ -160,7 +165,7 @@ def cold_table(names, points: int, against=None, repeat: int = 1) -> None:
                 load0 = os.getloadavg()[0]
                 t0 = time.perf_counter()
                 r = subprocess.run([sys.executable, "-c", COLD_RUN, str(ROOT / "data" / "seed_pair.toml"), str(points),
-                                    out], capture_output=True, text=True, env=env, cwd=path or None)
+                                    out, fe_mesh], capture_output=True, text=True, env=env, cwd=path or None)
                 cmd = time.perf_counter() - t0
                 if r.returncode:
                     print(f"  {name}: failed ({r.stderr.strip().splitlines()[-1] if r.stderr.strip() else r.returncode})")
@@ -171,7 +176,7 @@ def cold_table(names, points: int, against=None, repeat: int = 1) -> None:
                 ref = A if ref is None else ref
                 d["dA"] = max(float(abs(A[i] - ref[i]).max() / abs(ref[i]).max()) for i in range(2))
                 rows.append(d)
-    print("cold build of the seed pair (both gears, two processes, as `gearopt ltca --model fe`), one fresh "
+    print(f"cold build of the seed pair on the {fe_mesh} mesh (both gears, two processes, as `gearopt ltca`), one fresh "
           "process per default solver (GEAROPT_FE_SOLVER)" + (f", interleaved with {against}" if against else "") + ":")
     print(f"  {'solver':<24}{'build [s wall]':>15}{'process [s]':>12}{'CPU of 2 builds':>16}{'load':>6}"
           f"{'max|ΔA|/max|A|':>16}  status")
@@ -227,8 +232,9 @@ def default_solvers():
             + (["cholespy@1"] if "cholespy" in have else []) + ["superlu-nd@1"])
 
 
-def designs(n: int):
-    """(inp, geom, op) of n lead-crowning designs of the seed pair, 0..2 µm on the pinion."""
+def designs(n: int, fe_mesh: str = "loop"):
+    """(inp, geom, op) of n lead-crowning designs of the seed pair, 0..2 µm on the pinion, with
+    ``[ltca] fe_mesh = fe_mesh``."""
     import tomllib
 
     from gearopt.config import parse_input
@@ -237,6 +243,7 @@ def designs(n: int):
 
     path = ROOT / "data" / "seed_pair.toml"
     base = tomllib.loads(path.read_text())
+    base.setdefault("ltca", {})["fe_mesh"] = fe_mesh
     out = []
     for i in range(n):
         c = 2.0 * i / max(n - 1, 1)
@@ -266,12 +273,14 @@ def main(argv=None) -> int:
     ap.add_argument("--against", default=None, metavar="PATH",
                     help="with --cold-solvers: interleave each build with another checkout's (e.g. main)")
     ap.add_argument("--cold-repeat", type=int, default=1, help="with --cold-solvers: rounds")
+    ap.add_argument("--fe-mesh", default="loop", choices=("loop", "standard"),
+                    help="the FE mesh benchmarked ([ltca] fe_mesh; default loop, the default model's)")
     ap.add_argument("--spec", nargs="*", default=[], metavar="KEY=VALUE",
                     help="MeshSpec fields to change from the default (e.g. n_face=15), for mesh trials")
     args = ap.parse_args(argv)
     if args.cold_solvers:
         print(f"load average at start: {os.getloadavg()[0]:.2f} (2 cores; timings under load include waiting)")
-        cold_table(args.cold_solvers, args.points, args.against, args.cold_repeat)
+        cold_table(args.cold_solvers, args.points, args.against, args.cold_repeat, args.fe_mesh)
         if args.solvers:
             with tempfile.TemporaryDirectory() as d:
                 solver_table(args.solvers, args.points, d)
@@ -288,12 +297,17 @@ def main(argv=None) -> int:
     from gearopt.threads import limit_blas_threads
 
     limit_blas_threads()  # as the CLI does (GEAROPT_BLAS_THREADS, default 1)
-    spec = MeshSpec(**{k: type(getattr(MeshSpec(), k))(v) for k, v in (a.split("=") for a in args.spec)})
-    print(f"mesh {spec}")
-    print(f"load average at start: {os.getloadavg()[0]:.2f} (2 cores; timings under load include waiting)")
-    warnings.simplefilter("ignore", ltca_fe.ExperimentalModelWarning)
-    des = designs(args.designs)
+    from dataclasses import replace
+
+    from gearopt.geometry import contact_grid
+
+    des = designs(args.designs, args.fe_mesh)
     inp, geom, op = des[0]
+    ns = ltca_fe.neighbour_teeth(geom, contact_grid(geom, args.positions, args.points), int(inp.ltca.fe_neighbour_teeth))
+    spec = replace(MeshSpec.preset(args.fe_mesh, ns, geom.overlap_ratio),
+                   **{k: type(getattr(MeshSpec(), k))(v) for k, v in (a.split("=") for a in args.spec)})
+    print(f"mesh ({args.fe_mesh}{', changed by --spec' if args.spec else ''}) {spec}")
+    print(f"load average at start: {os.getloadavg()[0]:.2f} (2 cores; timings under load include waiting)")
     with tempfile.TemporaryDirectory() as d:
         if not args.warm_only:
             os.environ["GEAROPT_CACHE_DIR"] = d
@@ -390,7 +404,8 @@ def main(argv=None) -> int:
         printed = set()
         for model in ("potential_energy", "fe", "potential_energy", "fe"):
             out = subprocess.run([sys.executable, "-c", FRESH, str(ROOT / "data" / "seed_pair.toml"), model,
-                                  str(args.positions), str(args.points)], capture_output=True, text=True, env=env,
+                                  str(args.positions), str(args.points), args.fe_mesh], capture_output=True, text=True,
+                                 env=env,
                                  check=True).stdout.split()
             if model in printed:
                 print(f"fresh process, model {model}: imports + input {float(out[0]):.2f} s, first cycle "
@@ -402,12 +417,13 @@ def main(argv=None) -> int:
             for model in wall:
                 t = time.perf_counter()
                 subprocess.run([sys.executable, "-m", "gearopt", "ltca", str(ROOT / "data" / "seed_pair.toml"),
-                                "--model", model, "--positions", str(args.positions), "--points", str(args.points),
-                                "--json"], capture_output=True, env=env, check=True)
+                                "--model", model, "--fe-mesh", args.fe_mesh, "--positions", str(args.positions),
+                                "--points", str(args.points), "--json"], capture_output=True, env=env, check=True)
                 if rep:
                     wall[model].append(time.perf_counter() - t)
         wp, wf = statistics.median(wall["potential_energy"]), statistics.median(wall["fe"])
-        print(f"`gearopt ltca --model M` wall time (median of 3): default {wp:.2f} s, fe {wf:.2f} s, ratio {wf / wp:.2f}")
+        print(f"`gearopt ltca --model M` wall time (median of 3): potential_energy (the slice model) {wp:.2f} s, "
+              f"fe on the {args.fe_mesh} mesh {wf:.2f} s, ratio {wf / wp:.2f}")
         if not args.no_solvers:
             solver_table(args.solvers or default_solvers(), args.points, d)
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")

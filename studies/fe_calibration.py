@@ -94,27 +94,27 @@ def fe_arguments(ap) -> None:
 
 def fe_setup(args) -> dict:
     """Apply :func:`fe_arguments`' values (the cache folder through $GEAROPT_CACHE_DIR; the FE
-    model's experimental note and the default model's range warning silenced: the comparison is
+    slice model's range warning silenced: the comparison is
     the study's output) and return mesh_cycle's resolution keywords."""
-    from gearopt.fe.ltca_fe import ExperimentalModelWarning
     from gearopt.ltca.flexibility import StiffnessRangeWarning
 
     if args.cache_dir:
         os.environ["GEAROPT_CACHE_DIR"] = args.cache_dir
-    warnings.simplefilter("ignore", ExperimentalModelWarning)
     warnings.simplefilter("ignore", StiffnessRangeWarning)
     return dict(n_positions=args.positions, n_points=args.points)
 
 
 def fe_reference(data, base, kw):
     """The FE referee's runs of the pair ``data`` (a TOML dict; relative paths against ``base``) at
-    the resolution ``kw`` (mesh_cycle's n_positions, n_points): (inp, geom, op, the aligned FE
+    the resolution ``kw`` (mesh_cycle's n_positions, n_points), on the standard FE mesh (``[ltca]
+    fe_mesh = "standard"`` whatever ``data`` says): (inp, geom, op, the aligned FE
     cycle, the input with an in-plane misalignment equal to that cycle's mean loaded TE, the FE's
     :func:`figures` of the two runs). Every comparison with the FE in studies/ uses this pair of runs."""
     from gearopt.config import parse_input
     from gearopt.geometry import operating_point, pair_geometry
     from gearopt.ltca.cycle import mesh_cycle
 
+    data = with_keys(data, ltca={"fe_mesh": "standard"})  # the referee's mesh (the default is the loop's)
     inp = parse_input(data, base)
     g = pair_geometry(inp)
     op = operating_point(inp, g)

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from dataclasses import replace
 import sys
 import tomllib
 from pathlib import Path
@@ -53,6 +54,10 @@ def main(argv=None) -> int:
     ap.add_argument("files", nargs="*", type=Path, default=None)
     ap.add_argument("--acceptance", action="store_true",
                     help="the acceptance pairs of issue 23 (studies/holdout_pairs/acceptance, P01–P15) instead")
+    ap.add_argument("--model", choices=("potential_energy", "fe-loop"), default="potential_energy",
+                    help="the model scored against the referee (the 3-D FE on the standard mesh): the slice "
+                         "model (default, as in the tables above) or the FE on the loop mesh (the default "
+                         "model since issue 23; [ltca] fe_mesh = \"loop\")")
     fe_arguments(ap)
     args = ap.parse_args(argv)
     if not args.files:
@@ -67,21 +72,23 @@ def main(argv=None) -> int:
     for f in args.files:
         data = tomllib.loads(f.read_text())
         inp, g, op, fe, inp_m, ref = fe_reference(data, f.parent, kw)
-        fig = figures(mesh_cycle(inp, g, op, model="potential_energy", **kw),
-                      mesh_cycle(inp_m, g, op, model="potential_energy", **kw))
+        if args.model == "fe-loop":  # the same two runs (the referee's misalignment) on the loop mesh
+            inp, inp_m = (replace(i, ltca=replace(i.ltca, fe_mesh="loop")) for i in (inp, inp_m))
+        model = "fe" if args.model == "fe-loop" else args.model
+        fig = figures(mesh_cycle(inp, g, op, model=model, **kw), mesh_cycle(inp_m, g, op, model=model, **kw))
         meta = {"beta": round(math.degrees(g.helix_angle), 2), "z": "/".join(str(int(z)) for z in g.teeth),
                 "x": "/".join(f"{x:+.2f}" for x in g.profile_shift),
                 "b/mn": round(g.effective_face_width / g.normal_module, 1)}
         rows.append({"pair": f.stem, "model": "fe", **meta, **{c: ref[c] for c in COLUMNS}})
-        rows.append({"pair": f.stem, "model": "default", **meta, **{c: fig[c] for c in COLUMNS}})
+        rows.append({"pair": f.stem, "model": args.model, **meta, **{c: fig[c] for c in COLUMNS}})
         print(f"{f.stem}: {data.get('name', '')} done", flush=True)
     df = pd.DataFrame(rows)
     pd.set_option("display.width", 200)
     print("\n" + df.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
-    print("\ndefault − FE (% of the FE); limits:", LIMITS)
+    print(f"\n{args.model} − FE (% of the FE on the standard mesh); limits:", LIMITS)
     fe_t = df[df.model == "fe"].set_index("pair")
     ok = True
-    for _, s in df[df.model == "default"].iterrows():
+    for _, s in df[df.model == args.model].iterrows():
         d = {c: 100 * (s[c] / fe_t.loc[s.pair, c] - 1) for c in COLUMNS}
         flags = [c for c, lim in LIMITS.items() if abs(d[c]) > lim]
         ok &= not flags

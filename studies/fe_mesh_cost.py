@@ -55,7 +55,11 @@ def run_variant(data, base, kw, over: dict):
     def spec_factory(**k):  # stands in for the class in fe_structural (plain MeshSpec instances)
         return MeshSpec(**{**over, **k})
 
+    def preset(name, n_side=2, overlap_ratio=0.0, refinement=1.0):  # the variant for the referee's "standard"
+        return MeshSpec(**{**over, "n_side": n_side})
+
     spec_factory.n_side = MeshSpec.n_side
+    spec_factory.preset = preset
     fef.MeshSpec = spec_factory
     fef.clear_memo()
     try:

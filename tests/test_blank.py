@@ -37,10 +37,10 @@ def _with_bores(data, d1_mm, d2_mm):
     return d
 
 
-def _cycle(data):
+def _cycle(data, model=None):
     inp = parse_input(data, ROOT)
     g = pair_geometry(inp)
-    return g, mesh_cycle(inp, g, operating_point(inp, g), n_positions=12, n_points=8)
+    return g, mesh_cycle(inp, g, operating_point(inp, g), n_positions=12, n_points=8, model=model)
 
 
 def test_blank_share_is_the_annulus_twist_over_the_mean_compliance():
@@ -65,17 +65,22 @@ def test_blank_share_is_the_annulus_twist_over_the_mean_compliance():
     assert r.mean_mesh_stiffness_teeth > r.mean_mesh_stiffness
 
 
-def test_a_larger_bore_stiffens_the_mesh_and_leaves_the_teeth():
+@pytest.mark.parametrize("model", ["fe", "potential_energy"])
+def test_a_larger_bore_stiffens_the_mesh_and_leaves_the_teeth(model, tmp_path, monkeypatch):
     """A thicker shaft seat (0.4 → 0.65 of the root radius) shortens the annulus that winds up: the
-    mesh is stiffer, the blank's share smaller, and the teeth-only stiffness moves far less than the
-    whole (the teeth are the same teeth)."""
-    _, thin = _cycle(_with_bores(SPUR, 0.8 * 16.5, 0.8 * 45.5))
-    _, thick = _cycle(_with_bores(SPUR, 1.3 * 16.5, 1.3 * 45.5))
+    mesh is stiffer and the blank's share smaller, in the default model (the FE, clamped at the bore)
+    and in the slice model. The teeth-only stiffness (the annulus twist taken out by the series rule)
+    moves less than the whole: far less in the slice model, whose blank is that twist and nothing
+    else; about half as much in the FE, where the bore also sets the rim's shear and bending under
+    the tooth loads, which the teeth figure keeps (README "Teeth and blank")."""
+    monkeypatch.setenv("GEAROPT_CACHE_DIR", str(tmp_path))
+    _, thin = _cycle(_with_bores(SPUR, 0.8 * 16.5, 0.8 * 45.5), model)
+    _, thick = _cycle(_with_bores(SPUR, 1.3 * 16.5, 1.3 * 45.5), model)
     assert thick.mean_mesh_stiffness > 1.05 * thin.mean_mesh_stiffness
     assert thick.blank_compliance_share < thin.blank_compliance_share
     whole = thick.mean_mesh_stiffness / thin.mean_mesh_stiffness - 1
     teeth = thick.mean_mesh_stiffness_teeth / thin.mean_mesh_stiffness_teeth - 1
-    assert abs(teeth) < 0.25 * whole
+    assert abs(teeth) < (0.25 if model == "potential_energy" else 0.5) * whole
 
 
 def test_default_bore_is_the_torque_shaft_within_its_bounds():

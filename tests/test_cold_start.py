@@ -62,16 +62,20 @@ def test_inverse_involute_against_brentq():
 
 def test_gearopt_dynamics_collocation_does_not_import_pandas(tmp_path):
     """The collocation command builds no table: pandas (imported lazily, gearopt._lazy) stays out;
-    the modal analysis is numpy's (gearopt.dynamics.linear), so scipy stays out too."""
+    the modal analysis is numpy's (gearopt.dynamics.linear), so scipy stays out too once the default
+    stiffness model's FE influence is in the cache (its first build needs scipy.sparse and scikit-fem:
+    the first run below)."""
     import os
 
     env = dict(os.environ, GEAROPT_CACHE_DIR=str(tmp_path))
-    out = subprocess.run([sys.executable, "-c", PROBE, str(SEED), "dynamics", "--json"], capture_output=True,
-                         text=True, timeout=300, env=env)
-    assert out.returncode == 0, out.stderr
-    res = json.loads(out.stdout.strip().splitlines()[-1])
-    assert res["rc"] == 0 and "casadi" in res["heavy"], res
-    assert "pandas" not in res["heavy"] and "scipy" not in res["heavy"], res
+    for run in range(2):
+        out = subprocess.run([sys.executable, "-c", PROBE, str(SEED), "dynamics", "--json"], capture_output=True,
+                             text=True, timeout=300, env=env)
+        assert out.returncode == 0, out.stderr
+        res = json.loads(out.stdout.strip().splitlines()[-1])
+        assert res["rc"] == 0 and "casadi" in res["heavy"], res
+        assert "pandas" not in res["heavy"], res
+        assert ("scipy" in res["heavy"]) == (run == 0), res  # the FE build, then the cache
 
 
 def test_lazy_module_imports_on_first_use():

@@ -202,7 +202,7 @@ def _prep_of(changes=(), **kw):
     inp = parse_input(raw, str(ROOT / "data"))
     g = pair_geometry(inp)
     op = operating_point(inp, g)
-    kw = {"n_positions": 12, "n_points": 10, **kw}
+    kw = {"n_positions": 12, "n_points": 10, "model": "potential_energy", **kw}  # the slice model's structure memo
     return prepare_cycle(inp, g, op, load=op.normal_load, **kw)
 
 
@@ -229,7 +229,7 @@ def test_ltca_structure_is_kept_across_flank_modifications_and_equals_a_fresh_on
     monkeypatch.setenv("GEAROPT_LTCA_MEMO", "off")
     fresh = _prep_of((("modifications.pinion.tip_relief.amount_um", 8.0), ("modifications.gear.lead_crowning_um", 3.0)))
     assert len(calls) == 2 and _same_structure(b, fresh)
-    assert b.dense is not None  # the default model: the body-coupled dense F is kept too
+    assert b.dense is not None  # the slice model: the body-coupled dense F is kept too
     assert np.array_equal(b.separation, fresh.separation)
     for arr in (b.blocks, b.radius, b.k1[0], b.dense):  # what the next design receives cannot be changed
         with pytest.raises(ValueError):

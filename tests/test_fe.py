@@ -292,11 +292,9 @@ def test_fe_ltca_against_the_slice_model_and_between_solvers(seed, coarse_influe
     # the mesh cycle through the input's [ltca] keys (model, cache dir, coarse refinement)
     from dataclasses import replace
 
-    from gearopt.fe.ltca_fe import ExperimentalModelWarning
-
-    inp_fe = replace(inp, ltca=replace(inp.ltca, model="fe", fe_cache_dir=str(d), fe_refinement=0.45))
-    with pytest.warns(ExperimentalModelWarning):
-        prep = prepare_cycle(inp_fe, g, op, n_positions=12, n_points=6)
+    inp_fe = replace(inp, ltca=replace(inp.ltca, model="fe", fe_mesh="standard", fe_cache_dir=str(d),
+                                       fe_refinement=0.45))
+    prep = prepare_cycle(inp_fe, g, op, n_positions=12, n_points=6)
     r_fe = solve_cycle(prep)
     r_pe = solve_cycle(prep_pe)
     assert r_fe.model == "fe" and r_pe.model == "potential_energy"
@@ -423,7 +421,7 @@ def test_cli_ltca_model_fe_and_bad_model(tmp_path, capsys, shared_cache):
     res = capsys.readouterr()
     out = json.loads(res.out)
     assert out["model"] == "fe" and out["mean_mesh_stiffness_N_per_m"] > 0
-    assert "gearopt: warning: [ltca] model = 'fe' is experimental" in res.err  # flagged where it is read
+    assert "experimental" not in res.err  # validated since issue 23 (README "Stiffness models"): no warning
     p2 = tmp_path / "pair2.toml"  # a new cache folder: a miss, then a hit, each said so with the folder
     c2 = tmp_path / "c2"
     p2.write_text(SEED.read_text() + f'\n[ltca]\nfe_cache_dir = "{c2}"\nfe_refinement = 0.45\n')
@@ -508,7 +506,7 @@ def test_17_tooth_helical_pinion_locates_points_and_its_fe_ltca_is_sane(tmp_path
 
     from gearopt.config import parse_input
     from gearopt.fe.locate import locate
-    from gearopt.fe.ltca_fe import ExperimentalModelWarning, gear_bodies
+    from gearopt.fe.ltca_fe import gear_bodies
     from gearopt.fe.mesh3d import MeshSpec, sector_mesh
     from gearopt.geometry import operating_point, pair_geometry
     from gearopt.ltca.cycle import prepare_cycle, solve_cycle
@@ -531,9 +529,9 @@ def test_17_tooth_helical_pinion_locates_points_and_its_fe_ltca_is_sane(tmp_path
 
     with pytest.raises(SolverError, match="outside the mesh"):
         locate(sm, np.array([[0.0], [2.0 * float(np.max(sm.rows_r))], [0.5 * bd.face_width]]))
-    inp_fe = replace(inp, ltca=replace(inp.ltca, model="fe", fe_cache_dir=str(tmp_path), fe_refinement=0.45))
-    with pytest.warns(ExperimentalModelWarning):
-        r_fe = solve_cycle(prepare_cycle(inp_fe, g, op, n_positions=12, n_points=6))
+    inp_fe = replace(inp, ltca=replace(inp.ltca, model="fe", fe_mesh="standard", fe_cache_dir=str(tmp_path),
+                                       fe_refinement=0.45))
+    r_fe = solve_cycle(prepare_cycle(inp_fe, g, op, n_positions=12, n_points=6))
     r_pe = solve_cycle(prepare_cycle(inp, g, op, n_positions=12, n_points=6, model="potential_energy"))
     assert 0.8 < r_fe.mean_mesh_stiffness / r_pe.mean_mesh_stiffness < 1.25
     np.testing.assert_allclose(r_fe.point_load.sum(axis=(1, 2)), op.normal_load, rtol=1e-9)

@@ -73,9 +73,11 @@ GEOMETRY_CASES = {
 @pytest.mark.parametrize("case", sorted(GEOMETRY_CASES))
 def test_geometry_rejections_name_the_key(case, tmp_path, capsys):
     changes, key, words = GEOMETRY_CASES[case]
-    # the line-load and 1000-teeth cases only fail in the LTCA (the geometry meshes)
+    # the line-load and 1000-teeth cases only fail in the LTCA (the geometry meshes); 1000 teeth are
+    # outside the slice model's body term (Sainsot's fit), not the default FE's
     cmd = "ltca" if case in ("teeth 1000/1000",) else "geometry"
-    rc, out, err = run_cli(tmp_path, changes, cmd, ["--json"], capsys=capsys)
+    extra = ["--model", "potential_energy"] if case == "teeth 1000/1000" else []
+    rc, out, err = run_cli(tmp_path, changes, cmd, ["--json", *extra], capsys=capsys)
     assert_rejected(rc, out, err, key, *words)
 
 

@@ -27,8 +27,11 @@ SEED = Path(__file__).resolve().parents[1] / "data" / "seed_pair.toml"
 
 def make_pair(beta=16.43, z1=48, z2=96, b=20.0, mn=2.0, body_coupling=True):
     d = copy.deepcopy(read_toml(SEED))
+    # the slice model (this file tests the LTCA and the slice model's physics; the default model,
+    # the FE, has tests/test_fe*.py)
+    d["ltca"] = {"model": "potential_energy"}
     if not body_coupling:  # independent tooth pairs: block-diagonal F (the banded QPs of gearopt.ltca.qp)
-        d["ltca"] = {"body_coupling": False}
+        d["ltca"]["body_coupling"] = False
     d["pair"]["helix_angle_deg"] = beta
     d["pair"]["normal_module_mm"] = mn
     d["pinion"]["teeth"], d["gear"]["teeth"] = z1, z2
@@ -438,7 +441,7 @@ def test_face_coupling_length_from_the_input_file(seed):
     is refused naming the key."""
     inp0, g, op = seed
     d = read_toml(SEED)
-    d["ltca"] = {"face_coupling_length_mm": 0.0}
+    d["ltca"] = {"face_coupling_length_mm": 0.0, "model": "potential_energy"}
     inp = parse_input(d, SEED.parent)
     assert inp.ltca.face_coupling_length == 0.0
     assert flexibility_model(inp, g, op).coupling_length == 0.0

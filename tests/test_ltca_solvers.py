@@ -33,7 +33,7 @@ REF_TOL = 1e-10
 
 def _modified():
     inp = load_input(DATA / "seed_pair_modified.toml")
-    inp = replace(inp, ltca=replace(inp.ltca, body_coupling=False))
+    inp = replace(inp, ltca=replace(inp.ltca, body_coupling=False, model="potential_energy"))
     g = pair_geometry(inp)
     return inp, g, operating_point(inp, g)
 
@@ -69,6 +69,7 @@ def _case(name, body_coupling=False):
 
 def load_modified_coupled():
     inp = load_input(DATA / "seed_pair_modified.toml")
+    inp = replace(inp, ltca=replace(inp.ltca, model="potential_energy"))  # the slice model's dense F
     g = pair_geometry(inp)
     return inp, g, operating_point(inp, g)
 

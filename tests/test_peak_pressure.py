@@ -69,6 +69,8 @@ def test_peak_pressure_is_a_study_column_warning_and_constraint():
     from gearopt.study.runner import Study
 
     data = read_toml(TR30)
+    # the slice model, whose unmodified edge peak lies above the capacity (the default FE's, 2448 MPa, below)
+    data.setdefault("ltca", {})["model"] = "potential_energy"
     data["study"] = {
         "variables": {"ca": {"key": "modifications.pinion.tip_relief.amount_um", "lower": 0.0, "upper": 60.0}},
         "objectives": {"te": {"output": "loaded_te_peak_to_peak_um"}},

@@ -232,7 +232,8 @@ def test_friction_law_beyond_its_physical_bound_is_clipped_with_a_warning(tmp_pa
     rep = json.loads(out)
     mu = [v for k, v in rep.items() if "friction_coefficient" in k and isinstance(v, float)]
     assert mu and max(mu) <= 0.3 + 1e-12, rep.keys()
-    assert "clipped to 0.3" in err and "μ up to 2.17" in err, err
+    # μ's peak depends on the LTCA's pressures (2.17 on the slice model, 2.19 on the default FE)
+    assert "clipped to 0.3" in err and re.search(r"μ up to 2\.\d\d ", err), err
 
 
 def test_nonfinite_json_output_is_a_solver_failure_naming_the_output(capsys):

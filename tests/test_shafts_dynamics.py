@@ -104,10 +104,11 @@ def test_the_8dof_supports_carry_the_shafts_modal_masses(pair):
 
 def test_the_8dof_modes_against_the_coupled_shaft_model(pair):
     """The referee (both shafts in full, the 8-DOF model's mesh): the 8-DOF model's support modes within
-    1 % of the coupled model's (measured: ≤ 0.23 %), its mesh mode within 8 % (measured +5.1 % with the
+    1 % of the coupled model's (measured: ≤ 0.23 %), its mesh mode within 9 % (measured +5.1 % with the
     blanks clamped at 0.3 r_f, +7.1 % with gearopt.blank's default shaft seats, whose stiffer mesh lifts
-    the mode, +7.3 % on the [shafts] seats with only the bodies outside them on the beams: the shafts'
-    higher modes, which one mass per direction cannot hold); the supports condensed with the blank's
+    the mode, +7.3 % on the [shafts] seats with only the bodies outside them on the beams, +8.2 % with
+    the default FE model's mesh stiffness since issue 23, 3957 against 3657 Hz: the shafts' higher
+    modes, which one mass per direction cannot hold, matter more the stiffer the mesh); the supports condensed with the blank's
     (the whole gear's) mass instead put the support modes 19–43 % and the mesh mode 23 % high."""
     import dataclasses
 
@@ -124,7 +125,7 @@ def test_the_8dof_modes_against_the_coupled_shaft_model(pair):
     mesh_ref = float(ref.frequencies[np.argmax(ref.mesh_strain_shares)])
     for f in support:
         assert np.min(np.abs(ref.frequencies / f - 1)) < 0.01, f
-    assert abs(mesh / mesh_ref - 1) < 0.08
+    assert abs(mesh / mesh_ref - 1) < 0.09
     blank = p.copy()  # the previous condensation: the shafts' stiffness on the blanks' masses
     blank[dm.P_MS:dm.P_MS + 3], blank[dm.P_MS + 3:dm.P_MS + 6] = p[dm.P_M1], p[dm.P_M2]
     old = modes(dataclasses.replace(model, p=blank))

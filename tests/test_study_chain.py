@@ -36,7 +36,11 @@ def test_helix_angle_for_loaded_te_moves_overlap_ratio_to_an_integer(tmp_path, t
     from gearopt.study.runner import ResultStore, load_study, run_doe
 
     base = SEED.read_text().replace("helix_angle_deg = 16.43", "helix_angle_deg = 10.0")
+    # the slice model: a study over the helix angle pays one FE build per design on the default model
+    # (~4 CPU s here); the TE against εβ is the contact lines' geometry, which both models hold
     st = load_study(write(tmp_path, """
+        [ltca]
+        model = "potential_energy"
         [study]
         seed = 4
         [study.variables.beta_deg]

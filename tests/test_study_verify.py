@@ -1,8 +1,9 @@
-"""[study.verify]: the best designs of a study evaluated again with the FE model (coarse mesh).
+"""[study.verify]: the best designs of a study (the default model, the FE on the loop mesh) evaluated
+again with the FE on the standard mesh (both scaled down by fe_refinement 0.45).
 
 Reference: an independent FE-LTCA run of the same design (gearopt.ltca.cycle.mesh_cycle with
-model "fe" on the same coarse mesh and resolution), and the study's own records for the
-default-model column."""
+model "fe", fe_mesh "standard", on the same coarse mesh and resolution), and the study's own records
+for the study column."""
 
 from __future__ import annotations
 
@@ -65,7 +66,7 @@ def test_verify_re_evaluates_the_best_designs_with_the_fe_and_ranks_them_again(t
     p.write_text(_study_text(cache, 2))
     out = run(p, store=tmp_path / "store", report_dir=tmp_path / "report", workers=1)
     ver = out.summary["verify"]
-    assert ver["model"] == "fe" and ver["designs"] == 2
+    assert ver["model"] == "fe-standard" and ver["designs"] == 2
     t = pd.read_csv(ver["table"])
     assert set(t["quantity"]) == {"te", "pressure", "merit"} and len(t) == 2 * 3
     # the study column is the study's own record of each design (default model)
@@ -76,7 +77,7 @@ def test_verify_re_evaluates_the_best_designs_with_the_fe_and_ranks_them_again(t
         assert row["study"] == pytest.approx(df.loc[did, "loaded_te_peak_to_peak_um"], rel=1e-12)
     # the fe column is an FE-LTCA of that design, computed here independently
     base = tomllib.loads(SEED.read_text())
-    base["ltca"] = {"model": "fe", "fe_cache_dir": str(cache), "fe_refinement": 0.45}
+    base["ltca"] = {"model": "fe", "fe_mesh": "standard", "fe_cache_dir": str(cache), "fe_refinement": 0.45}
     for did, row in t[t.quantity == "te"].set_index("design_id").iterrows():
         c = float(df.loc[did, "crowning_um"])  # NaN: the baseline, which sets no variable
         change = {} if math.isnan(c) else {"modifications.pinion.lead_crowning_um": c}
@@ -84,18 +85,18 @@ def test_verify_re_evaluates_the_best_designs_with_the_fe_and_ranks_them_again(t
         g = pair_geometry(inp)
         r = mesh_cycle(inp, g, operating_point(inp, g), n_positions=12, n_points=6)
         assert r.model == "fe"
-        assert row["fe"] == pytest.approx(r.loaded_te_peak_to_peak * 1e6, rel=1e-9)
-        assert row["difference"] == pytest.approx(row["fe"] - row["study"], rel=1e-12)
-        assert row["fe"] != pytest.approx(row["study"], rel=1e-3)  # the two models differ
+        assert row["fe-standard"] == pytest.approx(r.loaded_te_peak_to_peak * 1e6, rel=1e-9)
+        assert row["difference"] == pytest.approx(row["fe-standard"] - row["study"], rel=1e-12)
+        assert row["fe-standard"] != pytest.approx(row["study"], rel=1e-3)  # the two meshes differ
     # ranked again by the FE merit; the report says whether the optimum changed
     m = t[t.quantity == "merit"].reset_index(drop=True)
-    order = np.argsort(m["fe"].to_numpy(), kind="stable")
+    order = np.argsort(m["fe-standard"].to_numpy(), kind="stable")
     assert list(m["rank_verified"]) == list(np.argsort(order) + 1)
     assert ver["optimum_changed"] == bool(order[0] != 0)
     text = Path(out.summary["report"]).read_text()
-    assert "## Verification with the `fe` model" in text
+    assert "## Verification with the `fe-standard` model" in text and "`fe-loop` model)" in text
     assert ("The optimum changed" in text) == ver["optimum_changed"]
-    assert not math.isnan(m["fe"].iloc[0])
+    assert not math.isnan(m["fe-standard"].iloc[0])
 
 
 def test_verify_keys_are_checked():

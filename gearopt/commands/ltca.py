@@ -23,8 +23,11 @@ def register(sub) -> None:
     p.add_argument("--output-torque-Nm", dest="output_torque", type=float, default=None,
                    help="output torque [N·m] instead of the input file's operating point")
     p.add_argument("--model", default=None,
-                   help="stiffness model: potential_energy, iso6336 or fe (3-D FE influence, cached); "
-                        "default the input's [ltca] model (potential_energy)")
+                   help="stiffness model: fe (3-D FE influence, cached), potential_energy (the slice model) or "
+                        "iso6336; default the input's [ltca] model (fe)")
+    p.add_argument("--fe-mesh", dest="fe_mesh", default=None,
+                   help="model fe: the FE mesh, loop (the default, the optimisation loop's) or standard (the "
+                        "referee) or fine (NGSolve-checked); default the input's [ltca] fe_mesh (loop)")
     solvers = [f"{n} ({d})" for n, d in LTCA_SOLVERS.describe().items()]
     p.add_argument("--solver", default="fast", help=", ".join(solvers[:-1]) + " or " + solvers[-1])
     p.add_argument("--hertz", default="linearised", help="Hertz contact compliance: linearised (default) or iterated")
@@ -47,6 +50,10 @@ def _validate(args) -> None:
         raise InputError("--output-torque-Nm", t, "a finite torque > 0", "N·m")
     if args.model is not None and args.model not in MODELS + ("fe",):
         raise InputError("--model", args.model, "one of " + ", ".join(MODELS + ("fe",)))
+    from gearopt.fe.mesh3d import FE_MESHES
+
+    if args.fe_mesh is not None and args.fe_mesh not in FE_MESHES:
+        raise InputError("--fe-mesh", args.fe_mesh, "one of " + ", ".join(FE_MESHES))
     LTCA_SOLVERS.check(args.solver, key="--solver")
     if args.hertz not in HERTZ_MODES:
         raise InputError("--hertz", args.hertz, "one of " + ", ".join(HERTZ_MODES))
@@ -91,6 +98,10 @@ def run(args) -> int:
     from gearopt.ltca.system import system_cycle
 
     inp = load_pair(args.file)
+    if args.fe_mesh is not None:
+        from dataclasses import replace
+
+        inp = replace(inp, ltca=replace(inp.ltca, fe_mesh=args.fe_mesh))
     geom = pair_geometry(inp)
     if args.output_torque is not None:
         op = operating_point(inp, geom, input_torque=args.output_torque / geom.gear_ratio)
@@ -110,6 +121,7 @@ def run(args) -> int:
 
         fe_rep = last_pair_report()
         rep["fe_cache"] = fe_rep
+        rep["fe_mesh"] = inp.ltca.fe_mesh
         print(f"gearopt ltca: {describe_pair_report(fe_rep)}", file=sys.stderr)
     if args.plot:
         save_figure(plot_mesh_cycle(res), args.plot)
@@ -121,7 +133,8 @@ def run(args) -> int:
     if args.json:
         emit_json(rep)
     else:
-        print(f"gearopt ltca: {inp.name}  ({res.model}, {res.solver}, separations: {res.separation_source})")
+        model = f"fe, {inp.ltca.fe_mesh} mesh" if res.model == "fe" else res.model
+        print(f"gearopt ltca: {inp.name}  ({model}, {res.solver}, separations: {res.separation_source})")
         note = defaults_line(inp, sections)
         if note:
             print("  " + note)

@@ -58,11 +58,6 @@ class PairInfluence:
 
 
 
-class ExperimentalModelWarning(UserWarning):
-    """A stiffness model that is not yet validated against its referee was used (``[ltca] model =
-    "fe"``): shown once per run by the CLI and counted in the study report's validity section."""
-
-
 def gear_bodies(inp, geom) -> tuple[GearBody, GearBody]:
     """The :class:`GearBody` of the pinion and the gear: the generated tooth form of
     :func:`gearopt.toothform.tooth_form`, the bore radius (given, or the slice model's default

@@ -37,7 +37,7 @@ from gearopt.errors import InputError
 
 
 RING_MAX_COLUMN = math.pi / 8  # the widest angular column of the ring outside the sector [rad]
-FE_MESHES = ("loop", "standard")  # the names of MeshSpec.preset ([ltca] fe_mesh)
+FE_MESHES = ("loop", "standard", "fine")  # the names of MeshSpec.preset ([ltca] fe_mesh)
 
 
 @dataclass(frozen=True)
@@ -125,13 +125,19 @@ class MeshSpec:
           0.4 of the axial pitch where εβ > 2.4 (on P09, εβ 4.1, n_face 6 and 8 put k p-p −9 / +25 %
           and TE p-p −13 / +21 % off the standard mesh, n_face 10 and 15 within 0.5 %:
           studies/fe_mesh_cost.py). Measured against the standard mesh on hold-out pairs: README
-          "Stiffness models" (studies/fe_holdout.py --model fe-loop)."""
+          "Stiffness models" (studies/fe_holdout.py --model fe-loop).
+        - ``"fine"``: the standard mesh with 20 elements along the face and 12 up the tooth (~2.5×
+          its DOFs), on which the point and contact-line compliances agree with an independent FE
+          (NGSolve, converged to ~0.3 %) within 3 %, the tip row included, where the standard mesh's
+          point compliances are 1.5–7.3 % stiff (studies/fe_ngsolve_check.py --go-face 20 --go-height 12)."""
         if name not in FE_MESHES:
             raise InputError("ltca.fe_mesh", name, "one of " + ", ".join(f'"{m}"' for m in FE_MESHES))
         spec = cls(n_side=int(n_side))
         if name == "loop":
             n_face = int(min(12, max(6, math.ceil(2.5 * float(overlap_ratio) - 1e-9))))
             spec = cls(n_side=int(n_side), n_across=2, n_height=6, n_face=n_face)
+        elif name == "fine":
+            spec = cls(n_side=int(n_side), n_height=12, n_face=20)
         return spec if refinement == 1.0 else spec.refined(refinement)
 
     def key(self) -> dict:

@@ -227,16 +227,7 @@ def prepare_cycle(inp, geom, op, *, n_positions: int = 24, n_points: int = 40,
         from gearopt.ltca.structure_memo import structure
 
         fm, k1, k2, _, (R, h1, h2), _ = structure(inp, geom, op, grid, model, hertz, coupling_length, load)
-        import warnings
-
-        from gearopt.fe.ltca_fe import ExperimentalModelWarning
         from gearopt.ltca.fe_flexibility import fe_structural
-
-        warnings.warn(ExperimentalModelWarning(
-            "[ltca] model = 'fe' is experimental: per tooth it agrees with the 2-D FE referee within ~2.5 %, its "
-            "single-tooth compliance changes by <= 1.5 % when the mesh is refined x2 in any direction and its LTCA "
-            "figures by <= 0.5 %, but it models the blank as a solid disc to the bore (no web or rim) and has no "
-            "measured referee of its own (README 'Stiffness models')"), stacklevel=2)
 
         # the solves take each position's potential contacts only (compact_dense below): no need to
         # decouple the other points in a copy of the kept F

@@ -69,12 +69,18 @@ from gearopt.toothform import load_point, tooth_form
 MODELS = ("potential_energy", "iso6336")
 HERTZ_MODES = ("linearised", "iterated")
 
-#: the largest helix angle [deg] of the default model's FE calibration pairs (seed 16.43°, mn 8
-#: 17/103 15.8°, mn 4 23/67 12°, spur D: studies/fe_calibration.py), above which it warns. Issue 23's
-#: fifteen pre-registered hold-out pairs (studies/fe_acceptance_table.txt) do not support the bound
-#: as a validity limit: at 0–15° mean k −9…+1 %, KHβ −5…+9 %, TE p-p −7…+15 % (1 of 6 pairs within
-#: all limits); at 19–35° KHβ +3…+38 % and k p-p / TE p-p up to ±60–110 % (0 of 9).
+#: the largest helix angle [deg] of the slice model's FE calibration pairs (seed 16.43°, mn 8 17/103
+#: 15.8°, mn 4 23/67 12°, spur D: studies/fe_calibration.py). It is no longer a validity bound: on
+#: issue 23's 28 pre-registered hold-out pairs (studies/fe_acceptance_table.txt P01–P15,
+#: studies/fe_fresh_table.txt Q01–Q13) the slice model is within the limits on 1 (P03, β 12°) and
+#: :func:`stiffness_range_message` warns at every helix angle, with the errors of the pair's band.
 VALIDATED_HELIX_DEG = 16.5
+
+#: the slice model's errors against the 3-D FE referee on the 28 hold-out pairs (model − FE, % of the
+#: FE; P01–P15 on FE cache format 7, Q01–Q13), by helix-angle band: (upper β of the band [deg],
+#: pairs, mean k, KHβ under a misalignment, k p-p, loaded TE p-p (lo, hi))
+HOLDOUT_ERRORS = ((15.0, 10, (-9.1, 0.8), (-5.0, 11.1), (-9.9, 1.5), (-10.2, 16.6)),
+                  (35.0, 18, (-11.8, 22.1), (2.5, 37.8), (-63.8, 110.8), (-54.0, 64.6)))
 
 
 #: the helical terms of the default model
@@ -82,23 +88,31 @@ DEFAULT_TERMS = HelicalTerms()
 
 
 class StiffnessRangeWarning(UserWarning):
-    """The default slice model used outside the range in which it was validated against the 3-D
-    FE referee (:data:`VALIDATED_HELIX_DEG`): shown once per run by the CLI and counted in the
-    study report's validity section."""
+    """The slice model (``[ltca] model = "potential_energy"``, the default until issue 23) used:
+    it is not validated against the 3-D FE referee at any helix angle (:data:`HOLDOUT_ERRORS`);
+    shown once per run by the CLI and counted in the study report's validity section."""
 
 
 def stiffness_range_message(geom, model: str) -> str | None:
-    """The :class:`StiffnessRangeWarning` text for ``model`` on the pair ``geom``, or None inside
-    the validated range (the FE and ISO models: None)."""
-    beta = abs(math.degrees(geom.helix_angle))
-    if model != "potential_energy" or beta <= VALIDATED_HELIX_DEG:
+    """The :class:`StiffnessRangeWarning` text for ``model`` on the pair ``geom``: the slice model's
+    measured errors in the pair's helix-angle band (:data:`HOLDOUT_ERRORS`); None for the FE and
+    ISO models."""
+    if model != "potential_energy":
         return None
-    return (f"[ltca] model = 'potential_energy' at a helix angle of {beta:.4g} deg: against the 3-D FE referee "
-            f"([ltca] model = 'fe') it was within 5 % in mean mesh stiffness and KHβ and 10 % in loaded TE p-p on its "
-            f"calibration pairs at 0-{VALIDATED_HELIX_DEG:g} deg, and on the nine hold-out pairs at 19-35 deg it is off by "
-            "-11 to +22 % in mean mesh stiffness, +3 to +38 % in KHβ under a misalignment, -64 to +110 % in k p-p and "
-            "-54 to +64 % in loaded TE p-p (studies/fe_acceptance_table.txt; at 0-15 deg: -9 to +1 %, -5 to +9 %, "
-            "-7 to +15 % in TE p-p): check the figures you rely on with model = 'fe' ([study.verify])")
+    beta = abs(math.degrees(geom.helix_angle))
+    i = 0 if beta <= HOLDOUT_ERRORS[0][0] + 0.5 else 1
+    top, n, k, khb, kpp, te = HOLDOUT_ERRORS[i]
+    band = f"0-{top:g}" if i == 0 else f"{HOLDOUT_ERRORS[0][0]:g}-{top:g}"
+
+    def r(v):
+        return f"{v[0]:+.0f} to {v[1]:+.0f} %"
+
+    return (f"[ltca] model = 'potential_energy' (the slice model) at a helix angle of {beta:.4g} deg: against the "
+            f"3-D FE referee it is within 5 % in mean mesh stiffness and KHβ and 10 % in k p-p and loaded TE p-p on "
+            f"1 of 28 hold-out pairs; on the {n} at {band} deg it is off by {r(k)} in mean mesh stiffness, {r(khb)} "
+            f"in KHβ under a misalignment, {r(kpp)} in k p-p and {r(te)} in loaded TE p-p "
+            "(studies/fe_acceptance_table.txt, studies/fe_fresh_table.txt): the default model, model = 'fe', is "
+            "within those limits on all of them")
 
 # ----------------------------------------------------------------------------------------------
 # tooth section of one gear

@@ -23,7 +23,7 @@ from gearopt.study.evaluate import DesignTask
 from gearopt.study.objectives import ObjectiveSet
 from gearopt.study.variables import design_id, stable_hash
 
-__all__ = ["Verification", "best_distinct", "verify_designs", "verify_section", "verify_table",
+__all__ = ["Verification", "best_distinct", "model_label", "verify_designs", "verify_section", "verify_table",
            "write_verification"]
 
 
@@ -57,22 +57,33 @@ def best_distinct(df: pd.DataFrame, names, n: int) -> pd.DataFrame:
     return ok.drop_duplicates(subset=cols).head(n) if cols else ok.head(n)
 
 
-def _verify_settings(settings, model: str):
+def model_label(ltca: dict) -> str:
+    """The name of an ``[ltca]`` table's stiffness model in tables and reports: the model, and for
+    ``"fe"`` its mesh (``"fe-loop"``, the default since issue 23, or ``"fe-standard"``)."""
+    model = str(ltca.get("model", "fe"))
+    return f"fe-{ltca.get('fe_mesh', 'loop')}" if model == "fe" else model
+
+
+def _verify_settings(settings, model: str, fe_mesh: str):
     base = copy.deepcopy(settings.base)
-    base.setdefault("ltca", {})["model"] = model
-    key = stable_hash({"study": settings.study_key, "verify_model": model})
+    lt = base.setdefault("ltca", {})
+    lt["model"] = model
+    if model == "fe":
+        lt["fe_mesh"] = fe_mesh
+    key = stable_hash({"study": settings.study_key, "verify_model": model_label(lt)})
     return dataclasses.replace(settings, base=base, study_key=key)
 
 
 def verify_designs(study, df: pd.DataFrame, executor, *, model: str = "fe", n: int = 3,
-                   progress: bool = False) -> Verification:
+                   progress: bool = False, fe_mesh: str = "standard") -> Verification:
     """Evaluate the ``n`` best distinct designs of ``df`` (the study's results frame) again with
-    ``[ltca] model = model`` on ``executor`` (module docstring)."""
+    ``[ltca] model = model`` (and, for "fe", ``fe_mesh``) on ``executor`` (module docstring)."""
     from gearopt.study.runner import run_tasks
 
     names = list(study.space.names)
     best = best_distinct(df, names, n)
-    settings = _verify_settings(study.settings, model)
+    settings = _verify_settings(study.settings, model, fe_mesh)
+    model = model_label(settings.base["ltca"])
     tasks = []
     for i, (_, row) in enumerate(best.iterrows()):
         vals = {v: (row[v].item() if hasattr(row[v], "item") else row[v])  # numpy scalars: plain numbers
@@ -86,7 +97,7 @@ def verify_designs(study, df: pd.DataFrame, executor, *, model: str = "fe", n: i
                             "merit": list(best["merit"]), "merit_verified": merit_v})
     ranking["rank_verified"] = ranking["merit_verified"].rank(method="first").astype(int)
     changed = bool(len(ranking) and ranking["rank_verified"].iloc[0] != 1)
-    base_model = str((study.settings.base.get("ltca") or {}).get("model", "potential_energy"))
+    base_model = model_label(study.settings.base.get("ltca") or {})
     return Verification(table, ranking, model, base_model, changed, tuple(recs))
 
 
@@ -125,7 +136,8 @@ def verify_section(ver: Verification) -> str:
     t = ver.table
     lines = [f"## Verification with the `{ver.model}` model", "",
              f"The {len(ver.ranking)} best distinct designs (by merit, `{ver.base_model}` model) evaluated again "
-             f"with `[ltca] model = \"{ver.model}\"` ([verify.csv](tables/verify.csv)).", "",
+             f"with the `{ver.model}` model ([verify.csv](tables/verify.csv); `fe-loop` and `fe-standard` are the "
+             f"3-D FE on `[ltca] fe_mesh = \"loop\"` and `\"standard\"`).", "",
              f"| rank | design | quantity | {ver.base_model} | {ver.model} | difference | % |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
     for _, r in t.iterrows():
