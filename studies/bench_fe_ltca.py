@@ -133,14 +133,15 @@ ns = neighbour_teeth(geom, contact_grid(geom, 24, int(sys.argv[2])), int(inp.ltc
 spec = MeshSpec.preset(sys.argv[4], ns, geom.overlap_ratio)
 with tempfile.TemporaryDirectory() as d:
     os.environ["GEAROPT_CACHE_DIR"] = d
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), os.times()
     pi = pair_influence(inp, geom, int(sys.argv[2]), spec=spec)
-    wall = time.perf_counter() - t0
+    wall, c1 = time.perf_counter() - t0, os.times()
+    cpu = sum(c1[i] - c0[i] for i in range(4))  # this process's threads and the reaped worker processes
 import numpy as np
 np.save(sys.argv[3], np.stack([pi.pinion.A.ravel(), pi.gear.A.ravel()]) if pi.pinion.A.size == pi.gear.A.size
         else np.concatenate([pi.pinion.A.ravel(), pi.gear.A.ravel()]))
 print(json.dumps(dict(wall=wall, status=list(pi.status), solver=[pi.pinion.timings["solver"], pi.gear.timings["solver"]],
-                      cpu=pi.pinion.timings["cpu_s"] + pi.gear.timings["cpu_s"])))
+                      cpu=cpu)))
 """
 
 
@@ -176,7 +177,8 @@ def cold_table(names, points: int, against=None, repeat: int = 1, fe_mesh: str =
                 ref = A if ref is None else ref
                 d["dA"] = max(float(abs(A[i] - ref[i]).max() / abs(ref[i]).max()) for i in range(2))
                 rows.append(d)
-    print(f"cold build of the seed pair on the {fe_mesh} mesh (both gears, two processes, as `gearopt ltca`), one fresh "
+    print(f"cold build of the seed pair on the {fe_mesh} mesh (both gears at once, as `gearopt ltca`: two threads on the "
+          "loop mesh, two processes on the others), one fresh "
           "process per default solver (GEAROPT_FE_SOLVER)" + (f", interleaved with {against}" if against else "") + ":")
     print(f"  {'solver':<24}{'build [s wall]':>15}{'process [s]':>12}{'CPU of 2 builds':>16}{'load':>6}"
           f"{'max|ΔA|/max|A|':>16}  status")
@@ -325,7 +327,11 @@ def main(argv=None) -> int:
         if args.warm_only:
             print(f"FE influence from {cache_folder()}: {cold:.2f} s (status {pi.status})")
         else:
-            mode = "one after the other" if args.sequential else "in parallel if cold (two processes)"
+            from gearopt.fe.cache import PARALLEL_MIN_ELEMENTS
+
+            small = spec.n_across * spec.n_height * spec.n_face < PARALLEL_MIN_ELEMENTS
+            mode = ("one after the other" if args.sequential else
+                    "at once if cold, " + ("two threads of this process" if small else "two processes"))
             print(f"FE cold build, both gears ({mode}): {cold:.2f} s wall  (status {pi.status})")
             for name, fi in (("pinion", pi.pinion), ("gear", pi.gear)):
                 tm = fi.timings
@@ -333,6 +339,8 @@ def main(argv=None) -> int:
                       + ", ".join(f"{k} {v:.2f}" for k, v in tm.items() if isinstance(v, float))
                       + f", solver {tm.get('solver')}")
             cpu = sum(fi.timings.get("cpu_s", float("nan")) for fi in (pi.pinion, pi.gear))
+            if small and not args.sequential:  # each build's cpu_s is the process's: both threads
+                cpu = max(fi.timings.get("cpu_s", float("nan")) for fi in (pi.pinion, pi.gear))
             print(f"  CPU seconds of the two builds: {cpu:.1f} (≈ the wall time on a quiet core each; "
                   f"wall/CPU {cold / cpu:.2f})")
         if args.reference:

@@ -178,6 +178,16 @@ def _parallel_ok() -> bool:
     return n_cpu >= 2 and not mp.current_process().daemon
 
 
+def _missing(args) -> bool:
+    """No valid cache entry for one gear's build arguments (:func:`_build_entry`'s)."""
+    bd, rho, zz, sp, cache_dir, _ = args
+    patch = float(zz[1] - zz[0]) if zz.size > 1 else bd.face_width / 8
+    key = entry_key(bd, sp, rho, zz, patch)
+    path = cache_folder(cache_dir) / f"{key_hash(key)}.npz"
+    shape = (2 * sp.n_side + 1, rho.size, zz.size, rho.size, zz.size)
+    return not path.exists() or _load(path, key, shape)[0] is None
+
+
 def _build_entry(args):
     body, rho, z, spec, cache_dir, label = args
     return cached_flank_influence(body, rho, z, spec, cache_dir=cache_dir, label=label)
@@ -230,33 +240,38 @@ def _cached_pair_influence(bodies, rhos, z, spec, *, cache_dir=None, use_cache: 
     """:func:`cached_flank_influence` of both gears of a pair: [(FlankInfluence, status)] × 2.
 
     When both entries must be built (a cold cache) and ``parallel`` (default: at least 2 CPUs and
-    not inside a daemonic worker), the two builds run at once in two worker processes (spawned;
-    one BLAS thread each), each through the cache's lock; if the pool cannot be started the
-    builds run here one after the other. The two gears share no factorisation (different
+    not inside a daemonic worker, and a mesh of at least :data:`PARALLEL_MIN_ELEMENTS` tooth
+    elements), the two builds run at once in two worker processes (spawned; one BLAS thread each),
+    each through the cache's lock; if the pool cannot be started the builds run here one after the
+    other. A smaller mesh (the loop mesh), where a worker's start would cost more than it saves, is
+    built in two threads of this process instead (``parallel`` None, at least 2 CPUs, not a daemonic
+    worker). The two gears share no factorisation (different
     geometry), so the pair's cold build takes about the slower gear's time instead of the sum."""
     z = np.asarray(z, float)
     args = [(bd, np.asarray(rho, float), z, spec, cache_dir, lab) for bd, rho, lab in zip(bodies, rhos, ("pinion", "gear"))]
+    threads = False
     if parallel is None:  # a worker's start (its imports) costs ~2 s: only for meshes that take longer
-        parallel = _parallel_ok() and spec.n_across * spec.n_height * spec.n_face >= PARALLEL_MIN_ELEMENTS
-    if parallel and use_cache and len(args) == 2:
-        folder = cache_folder(cache_dir)
-        missing = []
-        for bd, rho, zz, sp, _, _ in args:
-            patch = float(zz[1] - zz[0]) if zz.size > 1 else bd.face_width / 8
-            key = entry_key(bd, sp, rho, zz, patch)
-            path = folder / f"{key_hash(key)}.npz"
-            shape = (2 * sp.n_side + 1, rho.size, zz.size, rho.size, zz.size)
-            missing.append(not path.exists() or _load(path, key, shape)[0] is None)
-        if all(missing):
-            import multiprocessing as mp
-            from concurrent.futures import ProcessPoolExecutor
+        ok = _parallel_ok()
+        parallel = ok and spec.n_across * spec.n_height * spec.n_face >= PARALLEL_MIN_ELEMENTS
+        # smaller meshes (the loop mesh): two threads of this process — PARDISO's analysis, factorisation
+        # and solves (ctypes calls, most of a build) release the GIL; seed pair 4.2-4.4 s against
+        # 6.2-7.1 s one after the other
+        threads = ok and not parallel
+    if (parallel or threads) and use_cache and len(args) == 2 and all(_missing(a) for a in args):
+        if threads:
+            from concurrent.futures import ThreadPoolExecutor
 
-            from concurrent.futures.process import BrokenProcessPool
+            with ThreadPoolExecutor(max_workers=2) as ex:
+                return list(ex.map(_build_entry, args))
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
 
-            try:
-                with ProcessPoolExecutor(max_workers=2, mp_context=mp.get_context("spawn")) as ex:
-                    return list(ex.map(_build_entry, args))
-            except (OSError, BrokenProcessPool):  # no pool here (the builds' own errors pass): build below
-                pass
+        from concurrent.futures.process import BrokenProcessPool
+
+        try:
+            with ProcessPoolExecutor(max_workers=2, mp_context=mp.get_context("spawn")) as ex:
+                return list(ex.map(_build_entry, args))
+        except (OSError, BrokenProcessPool):  # no pool here (the builds' own errors pass): build below
+            pass
     return [cached_flank_influence(bd, rho, zz, sp, cache_dir=cd, use_cache=use_cache, label=lab)
             for bd, rho, zz, sp, cd, lab in args]
