@@ -132,8 +132,9 @@ class LtcaInput:
     model: str = key("fe", kind=str, choices=("fe", "potential_energy", "iso6336"),
                      doc="tooth stiffness model of the LTCA: fe (default: 3-D finite-element influence "
                          "coefficients on the fe_mesh, built once per macro-geometry and cached; gearopt.fe), "
-                         "potential_energy (the slice model: ~10x faster to set up, validated to beta 16.5 deg "
-                         "only), or iso6336")
+                         "potential_energy (the slice model: far cheaper to set up per macro-geometry, but within "
+                         "issue 23's limits against the FE on 1 of 28 hold-out pairs; it warns with its errors), "
+                         "or iso6336")
     fe_mesh: str = key("loop", kind=str, choices=("loop", "standard", "fine"),
                        doc="model fe: the mesh, loop (default, the optimisation loop's: ~0.4x the DOFs of "
                            "standard and within 2.5 % of it in mean mesh stiffness on the hold-out pairs) or "
