@@ -261,7 +261,13 @@ def _cached_pair_influence(bodies, rhos, z, spec, *, cache_dir=None, use_cache: 
         if threads:
             from concurrent.futures import ThreadPoolExecutor
 
-            with ThreadPoolExecutor(max_workers=2) as ex:
+            from threadpoolctl import threadpool_limits
+
+            from gearopt.threads import blas_threads
+
+            # the builds' own BLAS limits (flank_influence) nest inside this one: whichever thread
+            # ends first cannot lift the other's, and the process's limits are restored at the end
+            with threadpool_limits(limits=blas_threads()), ThreadPoolExecutor(max_workers=2) as ex:
                 return list(ex.map(_build_entry, args))
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
