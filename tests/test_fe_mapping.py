@@ -237,3 +237,36 @@ def test_fe_sector_holds_every_two_teeth_in_contact_at_once():
                              ((0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11), 2, 10)):
         assert neighbour_teeth(g, SimpleNamespace(pair_offset=np.array(offsets)), ns) == ref
     assert neighbour_teeth(SimpleNamespace(teeth=np.array([7, 30])), SimpleNamespace(pair_offset=np.arange(4)), 2) == 2
+
+
+def test_bodies_memo_is_keyed_by_the_torque_and_the_shafts_the_default_bore_is_sized_for():
+    """The per-process memo of the FE bodies (gearopt.ltca.fe_flexibility._bodies_of) serves a design
+    only the bodies computed for its own default bore: two inputs that differ only in their torque
+    (no bore given: the bore is the shaft seat sized for the file's torque, gearopt.blank.pair_bores)
+    get the bores gear_bodies gives each of them alone. (It was keyed by the gears' sections only:
+    a study's scenarios at 9e4 N·m then read bodies of another torque, tests/test_scenario_sharing.py.)"""
+    import copy
+
+    from gearopt.config import parse_input, read_toml
+    from gearopt.fe.ltca_fe import gear_bodies
+    from gearopt.fe.mesh3d import MeshSpec
+    from gearopt.geometry import pair_geometry
+    from gearopt.ltca import fe_flexibility
+
+    raw = read_toml(ROOT / "data" / "seed_pair.toml")
+    light, heavy = copy.deepcopy(raw), copy.deepcopy(raw)
+    for d, torque in ((light, 40.0), (heavy, 9.0e4)):
+        d["operating"].pop("input_torque_Nm", None)
+        d["operating"]["output_torque_Nm"] = torque
+    spec = MeshSpec.preset("loop")
+    fe_flexibility.clear_memo()
+    radii = []
+    for d in (light, heavy, light):
+        inp = parse_input(d, str(ROOT / "data"))
+        g = pair_geometry(inp)
+        bodies = fe_flexibility._bodies_of(inp, g, spec, 4, 6)[0]
+        alone = gear_bodies(inp, g)
+        assert [b.inner_radius for b in bodies] == [b.inner_radius for b in alone]
+        radii.append(bodies[0].inner_radius)
+    assert radii[1] > radii[0] == radii[2]  # the heavy torque's shaft seat is larger
+    fe_flexibility.clear_memo()

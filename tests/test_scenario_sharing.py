@@ -6,7 +6,6 @@ is checked against the same case computed alone, from scratch."""
 
 import copy
 import dataclasses
-import re
 import tomllib
 
 import numpy as np
@@ -271,15 +270,7 @@ def test_a_failing_scenario_fails_the_design_with_its_own_reason(seed_path, torq
     assert rec["status"] == "failed" and rec["failed_stage"] == "ltca"
     i = [c[0] for c in st.settings.load_cases].index("b__mis0")
     alone = _alone(st, task, i)
-    # the same reason; its figures (the overloaded solution's pressure and band) agree exactly on the
-    # slice model and within ~2 % on the default FE (44188 against 45118 MPa at 9e4 N·m, 2000x the
-    # nominal torque, far beyond the flanks' capacity; why the batched and the single solve differ
-    # there is not yet known — at the study's loads they agree to 1e-10, test above), so they are
-    # compared without their numbers
-    def words(reason):
-        return re.sub(r"[-+]?\d[\d.e+-]*", "#", reason)
-
-    assert alone["status"] == "failed" and words(rec["reason"]) == words(alone["reason"])
+    assert alone["status"] == "failed" and rec["reason"] == alone["reason"]
     assert "output_torque_Nm" in rec["reason"] and why in rec["reason"]
 
 

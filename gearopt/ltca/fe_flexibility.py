@@ -33,10 +33,12 @@ _BODIES: "OrderedDict[str, tuple]" = OrderedDict()
 def _bodies_of(inp, geom, spec, n_roll, n_face):
     """(:func:`~gearopt.fe.ltca_fe.gear_bodies`, :func:`~gearopt.fe.ltca_fe.flank_grids`, the two
     entries' :func:`gearopt.fe.cache.entry_hash`) of a design, kept per process by the SHA-256 of what they are computed from (the pair
-    geometry, the pinion's and gear's input sections, the mesh spec and the flank grid's size):
-    the designs of a DOE over flank modifications share them."""
+    geometry, the pinion's and gear's input sections, the operating point's and the ``[shafts]``
+    sections — the default bore is the shaft seat for the file's torque, :func:`gearopt.blank.pair_bores`
+    — the mesh spec and the flank grid's size): the designs of a DOE over flank modifications share them."""
     try:
-        key = hashlib.sha256(pickle.dumps((geom, inp.pinion, inp.gear, spec, int(n_roll), int(n_face)),
+        key = hashlib.sha256(pickle.dumps((geom, inp.pinion, inp.gear, getattr(inp, "operating", None),
+                                           getattr(inp, "shafts", None), spec, int(n_roll), int(n_face)),
                                           protocol=pickle.HIGHEST_PROTOCOL)).hexdigest()
     except (pickle.PicklingError, TypeError, AttributeError):  # not keyable: computed afresh
         key = None
