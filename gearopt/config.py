@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from gearopt.errors import InputError
+from gearopt.fe.mesh3d import FE_MESHES
 from gearopt.inputspec import ParseContext, key, parse_section
 from gearopt.study.inputs import StudyInput
 from gearopt.dynamics.inputs import DynamicsInput
@@ -135,7 +136,7 @@ class LtcaInput:
                          "potential_energy (the slice model: far cheaper to set up per macro-geometry, but within "
                          "issue 23's limits against the FE on 1 of 28 hold-out pairs; it warns with its errors), "
                          "or iso6336")
-    fe_mesh: str = key("loop", kind=str, choices=("loop", "standard", "fine"),
+    fe_mesh: str = key("loop", kind=str, choices=FE_MESHES,
                        doc="model fe: the mesh, loop (default, the optimisation loop's: ~0.4x the DOFs of "
                            "standard and within 2.5 % of it in mean mesh stiffness on the hold-out pairs) or "
                            "standard (the referee) or fine (validated against an independent FE; "

@@ -125,12 +125,13 @@ import json, os, sys, tempfile, time
 from gearopt.threads import limit_blas_threads
 limit_blas_threads()
 from gearopt.config import load_input
-from gearopt.fe.ltca_fe import neighbour_teeth, pair_influence
-from gearopt.fe.mesh3d import MeshSpec
+from dataclasses import replace
+from gearopt.fe.ltca_fe import pair_influence
 from gearopt.geometry import contact_grid, pair_geometry
-inp = load_input(sys.argv[1]); geom = pair_geometry(inp)
-ns = neighbour_teeth(geom, contact_grid(geom, 24, int(sys.argv[2])), int(inp.ltca.fe_neighbour_teeth))
-spec = MeshSpec.preset(sys.argv[4], ns, geom.overlap_ratio)
+from gearopt.ltca.fe_flexibility import input_mesh_spec
+inp = load_input(sys.argv[1]); inp = replace(inp, ltca=replace(inp.ltca, fe_mesh=sys.argv[4]))
+geom = pair_geometry(inp)
+spec = input_mesh_spec(inp, geom, contact_grid(geom, 24, int(sys.argv[2])))
 with tempfile.TemporaryDirectory() as d:
     os.environ["GEAROPT_CACHE_DIR"] = d
     t0, c0 = time.perf_counter(), os.times()
@@ -290,7 +291,6 @@ def main(argv=None) -> int:
         return 0
     if args.no_pardiso:
         sys.modules["pypardiso"] = None  # import pypardiso then raises ImportError
-    from gearopt.fe import ltca_fe
     from gearopt.fe.cache import cache_folder
     from gearopt.fe.ltca_fe import pair_influence
     from gearopt.fe.mesh3d import MeshSpec
@@ -305,8 +305,7 @@ def main(argv=None) -> int:
 
     des = designs(args.designs, args.fe_mesh)
     inp, geom, op = des[0]
-    ns = ltca_fe.neighbour_teeth(geom, contact_grid(geom, args.positions, args.points), int(inp.ltca.fe_neighbour_teeth))
-    spec = replace(MeshSpec.preset(args.fe_mesh, ns, geom.overlap_ratio),
+    spec = replace(fe_flexibility.input_mesh_spec(inp, geom, contact_grid(geom, args.positions, args.points)),
                    **{k: type(getattr(MeshSpec(), k))(v) for k, v in (a.split("=") for a in args.spec)})
     print(f"mesh ({args.fe_mesh}{', changed by --spec' if args.spec else ''}) {spec}")
     print(f"load average at start: {os.getloadavg()[0]:.2f} (2 cores; timings under load include waiting)")

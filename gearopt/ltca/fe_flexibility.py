@@ -71,6 +71,16 @@ def _grid_digest(geom, grid, points) -> str:
     return h.hexdigest()
 
 
+def input_mesh_spec(inp, geom, grid) -> MeshSpec:
+    """The FE mesh of the input's ``[ltca]`` keys for an LTCA grid: ``fe_mesh``'s
+    :meth:`~gearopt.fe.mesh3d.MeshSpec.preset` with :func:`~gearopt.fe.ltca_fe.neighbour_teeth` of
+    ``fe_neighbour_teeth`` teeth each side, scaled by ``fe_refinement``."""
+    lt = getattr(inp, "ltca", None)
+    ref = float(getattr(lt, "fe_refinement", 1.0) or 1.0)
+    ns = neighbour_teeth(geom, grid, int(getattr(lt, "fe_neighbour_teeth", MeshSpec.n_side)))
+    return MeshSpec.preset(str(getattr(lt, "fe_mesh", "loop")), ns, geom.overlap_ratio, ref)
+
+
 def fe_structural(inp, geom, grid, *, spec: MeshSpec | None = None, n_roll: int = DEFAULT_ROLL_POINTS,
                   cache_dir=None, mask=None, decouple: bool = True):
     """(F_struct (n_pos, N, N) [m/N], cache status) of the LTCA grid for the input's design: the
@@ -92,9 +102,7 @@ def fe_structural(inp, geom, grid, *, spec: MeshSpec | None = None, n_roll: int 
     "memory"); only each design's mask is applied (with ``decouple``, in a copy)."""
     lt = getattr(inp, "ltca", None)
     if spec is None:
-        ref = float(getattr(lt, "fe_refinement", 1.0) or 1.0)
-        ns = neighbour_teeth(geom, grid, int(getattr(lt, "fe_neighbour_teeth", MeshSpec.n_side)))
-        spec = MeshSpec.preset(str(getattr(lt, "fe_mesh", "loop")), ns, geom.overlap_ratio, ref)
+        spec = input_mesh_spec(inp, geom, grid)
     if cache_dir is None:
         cache_dir = getattr(lt, "fe_cache_dir", None)
     points = None

@@ -100,7 +100,7 @@ def stiffness_range_message(geom, model: str) -> str | None:
     if model != "potential_energy":
         return None
     beta = abs(math.degrees(geom.helix_angle))
-    i = 0 if beta <= HOLDOUT_ERRORS[0][0] + 0.5 else 1
+    i = 0 if beta <= HOLDOUT_ERRORS[0][0] + 0.5 else 1  # the lower band's pairs reach 15°, the upper's start at 17°
     top, n, k, khb, kpp, te = HOLDOUT_ERRORS[i]
     band = f"0-{top:g}" if i == 0 else f"{HOLDOUT_ERRORS[0][0]:g}-{top:g}"
 

@@ -41,6 +41,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
+from gearopt.fe.mesh3d import FE_MESHES
 from gearopt.errors import InputError
 from gearopt.dynamics.guards import check_collocation_size
 from gearopt.inputspec import ParseContext, parse_section
@@ -217,7 +218,7 @@ class VerifyInput:
     model: str = spec("fe", kind=str, choices=("fe", "potential_energy", "iso6336"),
                       doc="the [ltca] model the designs are evaluated again with")
     designs: int = spec(3, kind=int, ge=1, le=100, doc="how many of the best distinct designs (by merit)")
-    fe_mesh: str = spec("standard", kind=str, choices=("standard", "fine", "loop"),
+    fe_mesh: str = spec("standard", kind=str, choices=FE_MESHES,
                         doc="model fe: the FE mesh of the verification (standard, the referee, by default; the "
                             "study's own default model is the FE on the loop mesh)")
 
